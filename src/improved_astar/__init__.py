@@ -1,0 +1,29 @@
+"""improved_astar: improved A* (angle-change penalty) and RK4 path smoothing for OMPL.
+
+Data flow: map -> collision world -> search -> path -> smoothing -> metrics -> report.
+"""
+
+from .distance import DistanceField, distance_to_obstacles, path_is_free, segments_free
+from .maps import GridMap, MapFormatError, load_map
+from .scenarios import Scenario, load_scenarios
+from .search import LatticeResult, LatticeSearch, PlanningError, PlanResult, angle_cost, plan
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "DistanceField",
+    "distance_to_obstacles",
+    "path_is_free",
+    "segments_free",
+    "GridMap",
+    "LatticeResult",
+    "LatticeSearch",
+    "MapFormatError",
+    "PlanResult",
+    "PlanningError",
+    "Scenario",
+    "angle_cost",
+    "load_map",
+    "load_scenarios",
+    "plan",
+]

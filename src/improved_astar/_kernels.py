@@ -1,0 +1,547 @@
+"""The compiled core: every hot loop of the library, in one numba module.
+
+Nothing here is public. ``search.py`` wraps these kernels in a plain Python API and owns
+validation; the kernels trust their inputs.
+
+Grids arrive *padded* and *flattened*: a blocked border of ``PAD`` cells surrounds the map so
+neighbour lookups need no bounds checks, and cell ``(x, y)`` of the map is flat index
+``(y + PAD) * Wp + (x + PAD)`` with ``Wp = W + 2 * PAD``. ``free`` arrays are ``uint8``
+(1 = free).
+
+Priority queues are binary heaps over parallel arrays ordered by ``(key, tie)``
+lexicographically; they grow by doubling, so every push returns the (possibly new) arrays.
+Duplicates are pushed instead of decreasing keys; stale entries are skipped when popped.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+PAD = 2  # wide enough for the knight moves of the 16-heading lattice
+SQRT2 = np.sqrt(2.0)
+INF = np.inf
+
+# node states
+UNSEEN, OPEN, CLOSED = 0, 1, 2
+# lattice run status
+RUNNING, FOUND, FAILED = 0, 1, 2
+
+
+# -- binary heap ---------------------------------------------------------------------------
+# One (capacity, 3) float64 array of rows (key, tie, value): an entry is one cache line, and
+# node ids are exact as floats below 2**53.
+@njit(cache=True)
+def _grow(h):
+    out = np.empty((2 * h.shape[0] + 16, 3), np.float64)
+    out[: h.shape[0]] = h
+    return out
+
+
+@njit(cache=True, inline="always")
+def _push(h, n, key, tie, val):
+    if n == h.shape[0]:
+        h = _grow(h)
+    i = n
+    while i > 0:
+        p = (i - 1) >> 1
+        if key < h[p, 0] or (key == h[p, 0] and tie < h[p, 1]):
+            h[i, 0] = h[p, 0]
+            h[i, 1] = h[p, 1]
+            h[i, 2] = h[p, 2]
+            i = p
+        else:
+            break
+    h[i, 0] = key
+    h[i, 1] = tie
+    h[i, 2] = val
+    return h, n + 1
+
+
+@njit(cache=True, inline="always")
+def _pop(h, n):
+    """Remove the top entry; returns (value, key, tie, new size). Requires n > 0."""
+    key = h[0, 0]
+    tie = h[0, 1]
+    val = np.int64(h[0, 2])
+    n -= 1
+    if n > 0:
+        lk = h[n, 0]
+        lt = h[n, 1]
+        lv = h[n, 2]
+        i = 0
+        while True:
+            c = 2 * i + 1
+            if c >= n:
+                break
+            if c + 1 < n and (h[c + 1, 0] < h[c, 0] or
+                              (h[c + 1, 0] == h[c, 0] and h[c + 1, 1] < h[c, 1])):
+                c += 1
+            if h[c, 0] < lk or (h[c, 0] == lk and h[c, 1] < lt):
+                h[i, 0] = h[c, 0]
+                h[i, 1] = h[c, 1]
+                h[i, 2] = h[c, 2]
+                i = c
+            else:
+                break
+        h[i, 0] = lk
+        h[i, 1] = lt
+        h[i, 2] = lv
+    return val, key, tie, n
+
+
+@njit(cache=True)
+def heap_push(h, n, key, tie, val):
+    """Python-callable push (setup code only; kernels use the inlined one)."""
+    return _push(h, n, key, tie, val)
+
+
+def new_heap(capacity: int = 1024) -> np.ndarray:
+    return np.empty((capacity, 3), np.float64)
+
+
+# -- helpers ---------------------------------------------------------------------------------
+@njit(cache=True, inline="always")
+def _octile(dx, dy):
+    ax = abs(dx)
+    ay = abs(dy)
+    if ax < ay:
+        return (SQRT2 - 1.0) * ax + ay
+    return (SQRT2 - 1.0) * ay + ax
+
+
+@njit(cache=True, inline="always")
+def _heuristic(kind, dx, dy):
+    if kind == 0:
+        return _octile(dx, dy)
+    return np.sqrt(float(dx * dx + dy * dy))
+
+
+@njit(cache=True, inline="always")
+def _diag_ok(free, idx, ox, oy, corner_cutting):
+    # a diagonal move needs both cardinal cells beside it free, unless corner cutting is on
+    if corner_cutting:
+        return True
+    return free[idx + ox] != 0 and free[idx + oy] != 0
+
+
+@njit(cache=True)
+def _angle_cost(cos_t):
+    """Paper eq. 5."""
+    if cos_t > 0.0:
+        return 2.0 * np.exp(-cos_t) - 1.0
+    return 1.0 - cos_t
+
+
+@njit(cache=True)
+def _trace(parent, node):
+    n = 0
+    v = node
+    while v >= 0:
+        n += 1
+        v = parent[v]
+    out = np.empty(n, np.int64)
+    v = node
+    for i in range(n - 1, -1, -1):
+        out[i] = v
+        v = parent[v]
+    return out
+
+
+# -- basic A* over cells -------------------------------------------------------------------
+# The 8 moves, counter-clockwise from +x; odd indices are the diagonals.
+_DX8 = np.array([1, 1, 0, -1, -1, -1, 0, 1], np.int64)
+_DY8 = np.array([0, 1, 1, 1, 0, -1, -1, -1], np.int64)
+
+
+@njit(cache=True)
+def astar_cells(free, wp, start, goal, corner_cutting, heuristic):
+    """Basic A* (paper eq. 1-2) over the 8-connected padded grid.
+
+    Ties on f are broken toward the larger g (deeper nodes first), which does not change
+    the returned cost. Returns ``(path_flat_indices, cost, expansions)``; an empty path
+    when the goal is unreachable.
+    """
+    n = free.shape[0]
+    state = np.zeros(n, np.uint8)
+    g = np.empty(n, np.float64)
+    parent = np.empty(n, np.int64)
+    offs = _DY8 * wp + _DX8
+    gx = goal % wp
+    gy = goal // wp
+    heap = np.empty((1024, 3), np.float64)
+    hn = 0
+    g[start] = 0.0
+    parent[start] = -1
+    state[start] = OPEN
+    heap, hn = _push(heap, hn, _heuristic(heuristic, start % wp - gx, start // wp - gy), 0.0,
+                     start)
+    expansions = 0
+    while hn > 0:
+        v, key, tie, hn = _pop(heap, hn)
+        if state[v] == CLOSED or -tie != g[v]:
+            continue  # stale duplicate
+        state[v] = CLOSED
+        expansions += 1
+        if v == goal:
+            return _trace(parent, v), g[v], expansions
+        gv = g[v]
+        vx = v % wp
+        vy = v // wp
+        for m in range(8):
+            u = v + offs[m]
+            if free[u] == 0 or state[u] == CLOSED:
+                continue
+            if m & 1:
+                if not _diag_ok(free, v, offs[(m + 7) & 7], offs[(m + 1) & 7], corner_cutting):
+                    continue
+                ng = gv + SQRT2
+            else:
+                ng = gv + 1.0
+            if state[u] == UNSEEN or ng < g[u]:
+                g[u] = ng
+                parent[u] = v
+                state[u] = OPEN
+                h = _heuristic(heuristic, vx + _DX8[m] - gx, vy + _DY8[m] - gy)
+                heap, hn = _push(heap, hn, ng + h, -ng, u)
+    return np.empty(0, np.int64), INF, expansions
+
+
+# -- improved A*, paper mode ---------------------------------------------------------------
+@njit(cache=True)
+def astar_paper(free, wp, start, goal, corner_cutting, heuristic, k):
+    """Improved A* with eq. 3-5 read literally: state = cell, F = g + h + k * angleCost.
+
+    The penalty enters F only (the open-list priority), never g. The open list holds each
+    node once, with the F of its latest improvement (the last push wins, older entries are
+    stale); ties on F pop in insertion order. A node's angle cost uses the direction from
+    its parent's parent to its parent (a) and from its parent to it (b); zero when the
+    parent is the start. Returns ``(path_flat_indices, g_of_goal, expansions)``.
+    """
+    n = free.shape[0]
+    state = np.zeros(n, np.uint8)
+    g = np.empty(n, np.float64)
+    parent = np.empty(n, np.int64)
+    stamp = np.empty(n, np.float64)  # insertion number of the live open-list entry
+    offs = _DY8 * wp + _DX8
+    gx = goal % wp
+    gy = goal // wp
+    heap = np.empty((1024, 3), np.float64)
+    hn = 0
+    seq = 0.0
+    g[start] = 0.0
+    parent[start] = -1
+    state[start] = OPEN
+    stamp[start] = seq
+    heap, hn = _push(heap, hn, _heuristic(heuristic, start % wp - gx, start // wp - gy), seq,
+                     start)
+    expansions = 0
+    ax = 0
+    ay = 0
+    anorm = 1.0
+    while hn > 0:
+        v, key, tie, hn = _pop(heap, hn)
+        if state[v] == CLOSED or tie != stamp[v]:
+            continue
+        state[v] = CLOSED
+        expansions += 1
+        if v == goal:
+            return _trace(parent, v), g[v], expansions
+        gv = g[v]
+        p = parent[v]
+        vx = v % wp
+        vy = v // wp
+        if p >= 0:
+            ax = vx - p % wp
+            ay = vy - p // wp
+            anorm = np.sqrt(float(ax * ax + ay * ay))
+        for m in range(8):
+            u = v + offs[m]
+            if free[u] == 0 or state[u] == CLOSED:
+                continue
+            if m & 1:
+                if not _diag_ok(free, v, offs[(m + 7) & 7], offs[(m + 1) & 7], corner_cutting):
+                    continue
+                ng = gv + SQRT2
+            else:
+                ng = gv + 1.0
+            if state[u] == UNSEEN or ng < g[u]:
+                g[u] = ng
+                parent[u] = v
+                state[u] = OPEN
+                bx = _DX8[m]
+                by = _DY8[m]
+                pen = 0.0
+                if p >= 0:
+                    cos_t = (ax * bx + ay * by) / (anorm * np.sqrt(float(bx * bx + by * by)))
+                    pen = _angle_cost(cos_t)
+                f = ng + _heuristic(heuristic, vx + bx - gx, vy + by - gy) + k * pen
+                seq += 1.0
+                stamp[u] = seq
+                heap, hn = _push(heap, hn, f, seq, u)
+    return np.empty(0, np.int64), INF, expansions
+
+
+# -- Theta* (any-angle) ------------------------------------------------------------------------
+@njit(cache=True)
+def line_of_sight(free, wp, a, b, corner_cutting):
+    """True when the segment between the centres of cells a and b crosses only free cells.
+
+    Exact integer traversal of every cell whose interior the segment enters. Where it passes
+    exactly through a grid corner, the two cells that only touch it there must be free too,
+    unless corner cutting is allowed - the same rule as a diagonal step.
+    """
+    x, y = a % wp, a // wp
+    dx, dy = b % wp - x, b // wp - y
+    sx = 1 if dx > 0 else -1
+    sy = 1 if dy > 0 else -1
+    nx, ny = abs(dx), abs(dy)
+    ix = 0
+    iy = 0
+    idx = a
+    while ix < nx or iy < ny:
+        # compare where the segment next crosses a vertical vs a horizontal grid line
+        lhs = (1 + 2 * ix) * ny
+        rhs = (1 + 2 * iy) * nx
+        if lhs == rhs:
+            if not corner_cutting and (free[idx + sx] == 0 or free[idx + sy * wp] == 0):
+                return False
+            idx += sx + sy * wp
+            ix += 1
+            iy += 1
+        elif lhs < rhs:
+            idx += sx
+            ix += 1
+        else:
+            idx += sy * wp
+            iy += 1
+        if free[idx] == 0:
+            return False
+    return True
+
+
+@njit(cache=True)
+def theta_star(free, wp, start, goal, corner_cutting):
+    """Theta* (Nash, Daniel, Koenig and Felner 2007) over cell centres, Euclidean distances.
+
+    Returns ``(waypoint_flat_indices, length, expansions)``; consecutive waypoints are in
+    line of sight, not necessarily adjacent.
+    """
+    n = free.shape[0]
+    state = np.zeros(n, np.uint8)
+    g = np.empty(n, np.float64)
+    parent = np.empty(n, np.int64)
+    offs = _DY8 * wp + _DX8
+    gx = goal % wp
+    gy = goal // wp
+    heap = np.empty((1024, 3), np.float64)
+    hn = 0
+    g[start] = 0.0
+    parent[start] = -1
+    state[start] = OPEN
+    heap, hn = _push(heap, hn, _heuristic(1, start % wp - gx, start // wp - gy), 0.0, start)
+    expansions = 0
+    while hn > 0:
+        v, key, tie, hn = _pop(heap, hn)
+        if state[v] == CLOSED or -tie != g[v]:
+            continue
+        state[v] = CLOSED
+        expansions += 1
+        if v == goal:
+            return _trace(parent, v), g[v], expansions
+        pv = parent[v]
+        vx = v % wp
+        vy = v // wp
+        for m in range(8):
+            u = v + offs[m]
+            if free[u] == 0 or state[u] == CLOSED:
+                continue
+            if m & 1 and not _diag_ok(free, v, offs[(m + 7) & 7], offs[(m + 1) & 7],
+                                      corner_cutting):
+                continue
+            ux = vx + _DX8[m]
+            uy = vy + _DY8[m]
+            if pv >= 0 and line_of_sight(free, wp, pv, u, corner_cutting):
+                src = pv
+            else:
+                src = v
+            ddx = ux - src % wp
+            ddy = uy - src // wp
+            ng = g[src] + np.sqrt(float(ddx * ddx + ddy * ddy))
+            if state[u] == UNSEEN or ng < g[u]:
+                g[u] = ng
+                parent[u] = src
+                state[u] = OPEN
+                heap, hn = _push(heap, hn, ng + _heuristic(1, ux - gx, uy - gy), -ng, u)
+    return np.empty(0, np.int64), INF, expansions
+
+
+# -- heading lattice (improved A*, exact mode; the OMPL planner) -----------------------------
+@njit(cache=True)
+def backward_distance(cell, bstate, bg, bheap, counters, free_any, wp, offs, mdx, mdy, lens,
+                      sweep, sweep_n, tx, ty):
+    """Exact 2-D distance from ``cell`` to the nearest goal over ``free_any``.
+
+    A resumable backward A* from the goals toward (tx, ty) (Silver's RRA*): it expands only
+    until ``cell`` is closed, so the lattice search pays for the distances it asks for.
+    ``counters[1]`` is the backward heap size, ``counters[3]`` its expansions. Returns the
+    distance (inf when ``cell`` cannot reach a goal) and the heap array.
+    """
+    if bstate[cell] == CLOSED:
+        return bg[cell], bheap
+    m_count = offs.shape[0]
+    bn = counters[1]
+    while bn > 0:
+        v, key, tie, bn = _pop(bheap, bn)
+        if bstate[v] == CLOSED or -tie != bg[v]:
+            continue
+        bstate[v] = CLOSED
+        counters[3] += 1
+        gv = bg[v]
+        vx = v % wp
+        vy = v // wp
+        for m in range(m_count):
+            # predecessor u reaches v by move m; edges are symmetric, so step back along m
+            u = v - offs[m]
+            if free_any[u] == 0 or bstate[u] == CLOSED:
+                continue
+            ok = True
+            for q in range(sweep_n[m]):
+                if free_any[u + sweep[m, q]] == 0:
+                    ok = False
+                    break
+            if not ok:
+                continue
+            ng = gv + lens[m]
+            if bstate[u] == UNSEEN or ng < bg[u]:
+                bg[u] = ng
+                bstate[u] = OPEN
+                h = _octile(vx - mdx[m] - tx, vy - mdy[m] - ty)
+                bheap, bn = _push(bheap, bn, ng + h, -ng, u)
+        if v == cell:
+            counters[1] = bn
+            return gv, bheap
+    counters[1] = bn
+    return INF, bheap
+
+
+@njit(cache=True)
+def turn_lower_bound(lb, a, dx, dy, mdx, mdy):
+    """Admissible turn cost to go: table lookup by the sector of displacement (dx, dy)."""
+    if dx == 0 and dy == 0:
+        return 0.0
+    m_count = mdx.shape[0]
+    for j in range(m_count):
+        c = mdx[j] * dy - mdy[j] * dx
+        if c == 0 and mdx[j] * dx + mdy[j] * dy > 0:
+            return lb[a, 2 * j]
+        jn = (j + 1) % m_count
+        if c > 0 and mdx[jn] * dy - mdy[jn] * dx < 0:
+            return lb[a, 2 * j + 1]
+    return 0.0
+
+
+@njit(cache=True)
+def lattice_run(max_expansions,
+                layers, free_any, wp, goal_mask, goal_x, goal_y, use_turn_lb,
+                offs, mdx, mdy, lens, sweep, sweep_n, turn, lb, per_heading,
+                state, g, parent, heap, bstate, bg, bheap, counters, best_dist, tx, ty):
+    """Run (or resume) A* over states ``cell * (M + 1) + heading``.
+
+    ``heading == M`` marks a start with no incoming heading. Cost of move j after heading a:
+    ``lens[j] + turn[a, j]``. Heuristic: exact 2-D distance to the goal (backward search) plus
+    the turn lower bound ``lb`` (zero unless ``use_turn_lb``). Ties on f go to larger g.
+
+    ``counters``: [heap size, backward heap size, expansions, backward expansions,
+    goal state, best state]; ``best_dist[0]``: octile distance from the best state's cell to
+    the goal (the approximate solution when none is found). Returns ``(status, heap, bheap)``.
+    """
+    m_count = offs.shape[0]
+    stride = m_count + 1
+    hn = counters[0]
+    done = 0
+    while hn > 0:
+        if max_expansions >= 0 and done >= max_expansions:
+            counters[0] = hn
+            return RUNNING, heap, bheap
+        s, key, tie, hn = _pop(heap, hn)
+        if state[s] == CLOSED or -tie != g[s]:
+            continue
+        state[s] = CLOSED
+        done += 1
+        counters[2] += 1
+        c = s // stride
+        a = s - c * stride
+        cx = c % wp
+        cy = c // wp
+        dist_goal = _octile(cx - goal_x, cy - goal_y)
+        if dist_goal < best_dist[0]:
+            best_dist[0] = dist_goal
+            counters[5] = s
+        if goal_mask[c] != 0:
+            counters[0] = hn
+            counters[4] = s
+            return FOUND, heap, bheap
+        gs = g[s]
+        for j in range(m_count):
+            u = c + offs[j]
+            layer = j if per_heading else 0
+            if layers[layer, u] == 0:
+                continue
+            ok = True
+            for q in range(sweep_n[j]):
+                if layers[layer, c + sweep[j, q]] == 0:
+                    ok = False
+                    break
+            if not ok:
+                continue
+            if per_heading:
+                if a == m_count:
+                    ok = layers[j, c] != 0
+                else:
+                    # rotate in place at c from heading a to j along the shorter arc
+                    steps = (j - a) % m_count
+                    step = 1
+                    if 2 * steps > m_count:
+                        steps = m_count - steps
+                        step = -1
+                    h_i = a
+                    for _ in range(steps):
+                        h_i = (h_i + step) % m_count
+                        if layers[h_i, c] == 0:
+                            ok = False
+                            break
+                if not ok:
+                    continue
+            t = u * stride + j
+            if state[t] == CLOSED:
+                continue
+            ng = gs + lens[j] + turn[a, j]
+            if state[t] == UNSEEN or ng < g[t]:
+                if bstate[u] == CLOSED:
+                    d2 = bg[u]
+                else:
+                    d2, bheap = backward_distance(u, bstate, bg, bheap, counters, free_any, wp,
+                                                  offs, mdx, mdy, lens, sweep, sweep_n, tx, ty)
+                if d2 == INF:
+                    continue  # the goal is unreachable from u even ignoring headings
+                h = d2
+                if use_turn_lb:
+                    h += turn_lower_bound(lb, j, goal_x - cx - mdx[j], goal_y - cy - mdy[j],
+                                          mdx, mdy)
+                g[t] = ng
+                parent[t] = s
+                state[t] = OPEN
+                heap, hn = _push(heap, hn, ng + h, -ng, t)
+    counters[0] = hn
+    return FAILED, heap, bheap
+
+
+@njit(cache=True)
+def trace(parent, node):
+    return _trace(parent, node)
+
+
+@njit(cache=True)
+def closed_states(state):
+    return np.nonzero(state == CLOSED)[0]

@@ -1,0 +1,33 @@
+"""The comparative benchmark harness behind ``improved-astar bench``.
+
+Data flow: problem specs x planner configurations (``planners/*.toml``) x runs -> jobs (plain
+data) -> an engine (worker processes or Dask) runs each job through ``ompl.tools.Benchmark``
+-> OMPL logs with our metrics spliced in -> ``results.db`` (OMPL's own log-to-SQLite tool)
+-> CSV, markdown summary, figures.
+
+Modules: :mod:`.configs` (TOML files), :mod:`.problems` (maps and start/goal), :mod:`.jobs`,
+:mod:`.grid_planner` (grid searches as an OMPL planner), :mod:`.runner` (one job),
+:mod:`.ompl_log` (log splicing and the database), :mod:`.engines`, :mod:`.sweep`
+(resume, progress, outputs), :mod:`.report`, :mod:`.cli`.
+"""
+
+from .configs import ConfigError, PipelineConfig, PlannerConfig, load_pipelines, load_planners
+from .jobs import Job, make_jobs
+from .problems import Problem, ProblemError, expand_specs, load_problem
+from .sweep import SweepResult, run_sweep
+
+__all__ = [
+    "ConfigError",
+    "Job",
+    "PipelineConfig",
+    "PlannerConfig",
+    "Problem",
+    "ProblemError",
+    "SweepResult",
+    "expand_specs",
+    "load_pipelines",
+    "load_planners",
+    "load_problem",
+    "make_jobs",
+    "run_sweep",
+]

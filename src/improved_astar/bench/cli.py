@@ -1,0 +1,125 @@
+"""``improved-astar bench``: argument definitions and the command (the main CLI registers
+:func:`add_bench_arguments` / :func:`run_bench` as its ``bench`` subcommand; ``python -m
+improved_astar.bench`` runs it alone)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+__all__ = ["add_bench_arguments", "main", "run_bench"]
+
+EXAMPLES = """examples:
+  improved-astar bench --problems random:20x20:0.3:1-20 --planners astar improved_k2_exact \\
+      rrtstar --pipelines none rk4 --runs 3 --time-limit 0.5 --out results/
+  improved-astar bench --problems movingai:arena:0-9 paper --workers 2
+  improved-astar bench --problems random:20x20:0.2:1-500 --dask tcp://scheduler:8786
+  improved-astar bench --list
+"""
+
+
+def add_bench_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    p.formatter_class = argparse.RawDescriptionHelpFormatter
+    p.epilog = EXAMPLES
+    p.add_argument("--problems", nargs="+", metavar="SPEC",
+                   help="problem specs: paper[:NAME], movingai:MAP:I[-J], "
+                        "random:WxH:DENSITY:SEED[-SEED], map:PATH:SX,SY:GX,GY")
+    p.add_argument("--planners", nargs="+", metavar="NAME",
+                   help="planner configurations (files in planners/; default: all)")
+    p.add_argument("--pipelines", nargs="+", metavar="NAME", default=["none"],
+                   help="smoothing pipelines (files in planners/pipelines/; default: none)")
+    p.add_argument("--config-dir", type=Path, default=None,
+                   help="directory of planner files (default: ./planners or the checkout's)")
+    p.add_argument("--runs", type=int, default=1, help="runs per planner and problem")
+    p.add_argument("--time-limit", type=float, default=1.0, help="seconds per run")
+    p.add_argument("--seed", type=int, default=1, help="OMPL seed of the first run (>= 1)")
+    p.add_argument("--robot", default="point",
+                   help="point | fcl-point | circle:R | rectangle:L:W (metres)")
+    p.add_argument("--out", type=Path, default=Path("bench-results"),
+                   help="output directory; rerunning into it resumes the sweep")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default: one per CPU; 0 = in this process)")
+    p.add_argument("--dask", metavar="ADDRESS", default=None,
+                   help="run on a Dask cluster, e.g. tcp://host:8786")
+    p.add_argument("--data-dir", type=Path, default=None,
+                   help="MovingAI maps and scenarios (default: shared/data/movingai)")
+    p.add_argument("--paper-dir", type=Path, default=None,
+                   help="paper maps (default: examples/maps)")
+    p.add_argument("--retry-failed", action="store_true", help="run failed jobs again")
+    p.add_argument("--no-figures", action="store_true", help="skip the matplotlib figures")
+    p.add_argument("--max-path-figures", type=int, default=12,
+                   help="path figures for at most this many problems")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--list", action="store_true",
+                   help="list planner configurations and pipelines, then exit")
+    return p
+
+
+def _list(config_dir) -> int:
+    from .configs import load_pipelines, load_planners
+
+    print("planners:")
+    for c in load_planners(config_dir):
+        print(f"  {c.name:24s} {c.type:8s} {c.description}")
+    print("pipelines:")
+    for p in load_pipelines(config_dir):
+        print(f"  {p.name:24s} {' -> '.join(p.stages) or '(raw path)'}")
+    return 0
+
+
+def run_bench(args: argparse.Namespace) -> int:
+    """Run the sweep the arguments describe; returns the process exit code."""
+    from .configs import ConfigError, load_pipelines, load_planners
+    from .engines import make_engine
+    from .jobs import make_jobs
+    from .problems import ProblemError, expand_specs
+    from .runner import parse_robot
+    from .sweep import run_sweep
+
+    if args.list:
+        return _list(args.config_dir)
+    if not args.problems:
+        print("bench: give --problems (see --help)", file=sys.stderr)
+        return 2
+    try:
+        parse_robot(args.robot)
+        planners = load_planners(args.config_dir, args.planners)
+        pipelines = load_pipelines(args.config_dir, args.pipelines)
+        problems = expand_specs(args.problems, paper_dir=args.paper_dir)
+        jobs = make_jobs(problems, planners, pipelines, runs=args.runs,
+                         time_limit=args.time_limit, seed=args.seed, robot=args.robot,
+                         data_dir=None if args.data_dir is None else str(args.data_dir),
+                         paper_dir=None if args.paper_dir is None else str(args.paper_dir))
+    except (ConfigError, ProblemError, ValueError) as exc:
+        print(f"bench: {exc}", file=sys.stderr)
+        return 2
+    engine = make_engine(args.workers, args.dask)
+    try:
+        result = run_sweep(jobs, args.out, engine, progress=not args.no_progress,
+                           retry_failed=args.retry_failed,
+                           report_options={"figures": not args.no_figures,
+                                           "max_path_figures": args.max_path_figures})
+    except KeyboardInterrupt:
+        print(f"\nbench: interrupted; finished runs are in {args.out}. Run the same command "
+              "again to resume.", file=sys.stderr)
+        return 130
+    finally:
+        engine.close()
+    out = result.out_dir
+    print(f"{result.total} runs: {result.ran} ran, {result.skipped} already done, "
+          f"{result.failed} failed")
+    print(f"database: {result.database}  (Planner Arena / ompl_benchmark_statistics format)")
+    print(f"csv:      {out / 'runs.csv'}")
+    print(f"summary:  {out / 'summary.md'}")
+    if not args.no_figures:
+        print(f"figures:  {out / 'figures'}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = add_bench_arguments(argparse.ArgumentParser(
+        prog="improved-astar bench",
+        description="Comparative benchmark: problems x planner configurations x pipelines "
+                    "x runs, through ompl.tools.Benchmark."))
+    return run_bench(parser.parse_args(argv))

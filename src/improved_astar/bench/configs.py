@@ -1,0 +1,302 @@
+"""Planner and pipeline configurations: one small TOML file each, the single place a
+configuration gets its name.
+
+Layout (``planners/`` at the repository root by default)::
+
+    planners/<name>.toml             a planner configuration
+    planners/pipelines/<name>.toml   a smoothing pipeline
+
+A planner file::
+
+    description = "Improved A*, k = 2, exact lattice mode"
+    type = "grid"              # grid: improved_astar.search.plan on the occupancy grid
+                               # lattice: improved_astar.planner.ImprovedAStar (SE2 lattice)
+                               # ompl: an ompl.geometric planner, by class name
+    [params]                   # keyword arguments of plan() / ImprovedAStar, or OMPL
+    method = "improved"        # parameters by their OMPL names (range -> setRange)
+    k = 2.0
+    mode = "exact"
+
+(``type = "ompl"`` also needs ``planner = "RRTstar"``.) A pipeline file::
+
+    description = "reduceVertices, then the RK4 smoother"
+    stages = ["reduceVertices", "rk4"]
+
+Every error raised here is a :class:`ConfigError` whose message starts with the file and the
+key, e.g. ``planners/rrtstar.toml: params.rnage: unknown parameter (did you mean 'range'?)``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import inspect
+import re
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+__all__ = [
+    "ConfigError",
+    "PipelineConfig",
+    "PlannerConfig",
+    "default_config_dir",
+    "load_pipeline",
+    "load_pipelines",
+    "load_planner",
+    "load_planners",
+]
+
+PLANNER_TYPES = ("grid", "lattice", "ompl")
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$")
+_PLANNER_KEYS = ("description", "type", "planner", "params")
+_PIPELINE_KEYS = ("description", "stages")
+
+
+class ConfigError(ValueError):
+    """A bad configuration file; the message names the file and the key."""
+
+    def __init__(self, path: str | Path, key: str | None, message: str):
+        where = f"{path}: {key}" if key else f"{path}"
+        super().__init__(f"{where}: {message}")
+        self.path = str(path)
+        self.key = key
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """A named planner configuration (plain data: it travels inside jobs)."""
+
+    name: str
+    type: str
+    params: dict[str, Any] = field(default_factory=dict)
+    planner: str = ""  # OMPL class name for type "ompl"
+    description: str = ""
+    source: str = ""
+
+    @property
+    def deterministic(self) -> bool:
+        """Grid and lattice searches return the same path on every run; OMPL's sample."""
+        return self.type != "ompl"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "type": self.type, "planner": self.planner,
+                "params": dict(self.params), "description": self.description}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> PlannerConfig:
+        return cls(d["name"], d["type"], dict(d.get("params", {})), d.get("planner", ""),
+                   d.get("description", ""))
+
+
+@dataclass(frozen=True)
+class PipelineConfig:
+    """A named smoothing pipeline: stage names run in order (empty = the raw path)."""
+
+    name: str
+    stages: tuple[str, ...] = ()
+    description: str = ""
+    source: str = ""
+
+    @property
+    def key(self) -> str:
+        """The name made safe as an SQL column prefix (``reduceVertices+rk4`` ->
+        ``reduceVertices_rk4``)."""
+        return re.sub(r"[^A-Za-z0-9_]", "_", self.name)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "stages": list(self.stages), "description": self.description}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> PipelineConfig:
+        return cls(d["name"], tuple(d.get("stages", ())), d.get("description", ""))
+
+
+def default_config_dir() -> Path:
+    """``./planners`` when it exists, else the ``planners/`` of the source checkout."""
+    here = Path.cwd() / "planners"
+    if here.is_dir():
+        return here
+    return Path(__file__).resolve().parents[3] / "planners"
+
+
+# -- loading -------------------------------------------------------------------------------
+def _read_toml(path: Path) -> dict[str, Any]:
+    if not path.is_file():
+        raise ConfigError(path, None, "no such configuration file")
+    try:
+        with path.open("rb") as fh:
+            return tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(path, None, f"invalid TOML ({exc})") from None
+
+
+def _unknown(path: Path, key: str, known, what: str = "key", value: str | None = None
+             ) -> ConfigError:
+    """'unknown <what>' with the closest known name to ``value`` (default: the key's last
+    part) as a suggestion."""
+    probe = value if value is not None else key.split(".")[-1]
+    close = difflib.get_close_matches(probe, list(known), n=1)
+    hint = f" (did you mean '{close[0]}'?)" if close else f" (known: {', '.join(known)})"
+    return ConfigError(path, key, f"unknown {what}{hint}")
+
+
+def _check_name(path: Path) -> str:
+    name = path.stem
+    if not _NAME.match(name):
+        raise ConfigError(path, None, f"file name '{name}' is not a valid configuration name "
+                                      "(letters, digits, _ . + -)")
+    return name
+
+
+def load_planner(path: str | Path) -> PlannerConfig:
+    """Read and validate one planner file; the file stem is the configuration's name."""
+    p = Path(path)
+    data = _read_toml(p)
+    name = _check_name(p)
+    for key in data:
+        if key not in _PLANNER_KEYS:
+            raise _unknown(p, key, _PLANNER_KEYS)
+    if "type" not in data:
+        raise ConfigError(p, "type", f"missing (one of {', '.join(PLANNER_TYPES)})")
+    ptype = data["type"]
+    if ptype not in PLANNER_TYPES:
+        raise _unknown(p, "type", PLANNER_TYPES, what=f"planner type '{ptype}'", value=str(ptype))
+    params = data.get("params", {})
+    if not isinstance(params, dict):
+        raise ConfigError(p, "params", "must be a table of parameters")
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise ConfigError(p, "description", "must be a string")
+    planner = data.get("planner", "")
+    if ptype == "ompl":
+        if not planner:
+            raise ConfigError(p, "planner", "missing: the ompl.geometric class name, e.g. RRTstar")
+        _validate_ompl(p, planner, params)
+    elif "planner" in data:
+        raise ConfigError(p, "planner", f"only used with type = \"ompl\" (this is {ptype!r})")
+    elif ptype == "grid":
+        _validate_grid(p, params)
+    else:
+        _validate_lattice(p, params)
+    return PlannerConfig(name, ptype, dict(params), planner, description, str(p))
+
+
+def load_pipeline(path: str | Path) -> PipelineConfig:
+    """Read and validate one pipeline file; the file stem is the pipeline's name."""
+    p = Path(path)
+    data = _read_toml(p)
+    name = _check_name(p)
+    for key in data:
+        if key not in _PIPELINE_KEYS:
+            raise _unknown(p, key, _PIPELINE_KEYS)
+    if "stages" not in data:
+        raise ConfigError(p, "stages", "missing (a list of stage names; [] for none)")
+    stages = data["stages"]
+    if not isinstance(stages, list) or not all(isinstance(s, str) for s in stages):
+        raise ConfigError(p, "stages", "must be a list of stage names")
+    from ..smoothing import STAGES as known  # the stages simplify_path runs
+    for i, stage in enumerate(stages):
+        if stage not in known:
+            raise _unknown(p, f"stages[{i}]", known, what=f"stage '{stage}'", value=stage)
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise ConfigError(p, "description", "must be a string")
+    return PipelineConfig(name, tuple(stages), description, str(p))
+
+
+def _load_dir(directory: Path, names, loader, what: str):
+    directory = Path(directory)
+    files = {f.stem: f for f in sorted(directory.glob("*.toml"))}
+    if names is None:
+        return [loader(f) for f in files.values()]
+    out = []
+    for n in names:
+        if n not in files:
+            close = difflib.get_close_matches(n, list(files), n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise ConfigError(directory / f"{n}.toml", None, f"no {what} named '{n}'{hint}")
+        out.append(loader(files[n]))
+    return out
+
+
+def load_planners(directory: str | Path | None = None, names=None) -> list[PlannerConfig]:
+    """Load the named planner configurations (all of them when ``names`` is None)."""
+    d = Path(directory) if directory is not None else default_config_dir()
+    return _load_dir(d, names, load_planner, "planner configuration")
+
+
+def load_pipelines(directory: str | Path | None = None, names=None) -> list[PipelineConfig]:
+    """Load the named pipelines from ``<directory>/pipelines`` (all when ``names`` is None)."""
+    d = Path(directory) if directory is not None else default_config_dir()
+    return _load_dir(d / "pipelines", names, load_pipeline, "pipeline")
+
+
+# -- validation against the code the configuration will call -------------------------------
+def _validate_grid(path: Path, params: dict[str, Any]) -> None:
+    from ..maps import GridMap
+    from ..search import plan
+
+    known = [n for n, prm in inspect.signature(plan).parameters.items()
+             if prm.kind is inspect.Parameter.KEYWORD_ONLY]
+    for key in params:
+        if key not in known:
+            raise _unknown(path, f"params.{key}", known, what="parameter")
+    # try each value alone on a tiny free grid, so a bad value is pinned to its key
+    tiny = GridMap(__import__("numpy").zeros((3, 3), bool))
+    for key, value in params.items():
+        try:
+            plan(tiny, (0, 0), (2, 2), **{key: value})
+        except (ValueError, TypeError) as exc:
+            raise ConfigError(path, f"params.{key}", f"bad value {value!r}: {exc}") from None
+
+
+def _validate_lattice(path: Path, params: dict[str, Any]) -> None:
+    try:
+        from ..planner import ImprovedAStar
+    except ImportError as exc:  # pragma: no cover - planner.py is another module's job
+        raise ConfigError(path, "type", f"lattice planner unavailable ({exc})") from None
+    sig = inspect.signature(ImprovedAStar)
+    known = [n for n in sig.parameters if n not in ("si", "self")]
+    for key in params:
+        if key not in known:
+            raise _unknown(path, f"params.{key}", known, what="parameter")
+
+
+def ompl_setter(param: str) -> str:
+    """OMPL parameter name -> setter: ``goal_bias`` -> ``setGoalBias``."""
+    return "set" + "".join(w[:1].upper() + w[1:] for w in param.split("_"))
+
+
+def _validate_ompl(path: Path, planner: str, params: dict[str, Any]) -> None:
+    import ompl.base as ob
+    import ompl.geometric as og
+
+    cls = getattr(og, planner, None)
+    if not (isinstance(cls, type) and issubclass(cls, ob.Planner)):
+        known = sorted(n for n in dir(og) if isinstance(getattr(og, n), type)
+                       and issubclass(getattr(og, n), ob.Planner) and n != "Planner")
+        raise _unknown(path, "planner", known, what=f"OMPL planner '{planner}'",
+                       value=planner)
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0.0)
+    bounds.setHigh(1.0)
+    space.setBounds(bounds)
+    instance = cls(ob.SpaceInformation(space))
+    settable = sorted(
+        re.sub(r"(?<!^)([A-Z])", r"_\1", m[3:]).lower() for m in dir(instance)
+        if m.startswith("set") and m not in ("setup", "setName", "setProblemDefinition"))
+    for key, value in params.items():
+        setter = getattr(instance, ompl_setter(key), None)
+        if setter is None or key not in settable:
+            raise _unknown(path, f"params.{key}", settable, what=f"{planner} parameter")
+        try:
+            setter(value)
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(path, f"params.{key}", f"bad value {value!r}: {exc}") from None

@@ -1,0 +1,309 @@
+"""Run one :class:`~improved_astar.bench.jobs.Job`: an ``ompl.tools.Benchmark`` of one planner
+(ours through a planner allocator) on one problem, its pipelines applied to the solution path
+in the post-run event, our metrics spliced into OMPL's log (see :mod:`.ompl_log` for why).
+
+:func:`run_job` never raises: a failure anywhere becomes a record with ``status = "error"``
+and the message, so a sweep goes on. A planner exception inside the run is the run's CRASH
+status in the log (OMPL's own way of recording it), with the message in ``error``.
+
+The result record is plain JSON data::
+
+    {"job_id", "problem", "family", "planner", "planner_type", "seed", "status", "error",
+     "wall_time", "ompl": {OMPL run property: value string},
+     "pipelines": {name: {"time", "valid", "exact_free", <metric>..., "path": [[x, y], ...]}},
+     "log": OMPL log text with our properties}
+
+Paths are in map coordinates (cells), metrics in cells too (multiply by the map resolution
+for metres).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+import time
+import traceback
+from contextlib import contextmanager
+from typing import Any
+
+import numpy as np
+
+from .configs import PipelineConfig, PlannerConfig, ompl_setter
+from .jobs import Job
+from .ompl_log import add_run_properties
+from .problems import Problem, load_problem
+
+__all__ = ["METRICS", "run_job", "run_properties", "make_planner"]
+
+#: Metrics recorded per pipeline: name -> (OMPL log type, function of (path (N,2) map
+#: coordinates, grid)). The column in the database is ``<pipeline key>_<name>``.
+METRICS: dict[str, str] = {
+    "length": "REAL",
+    "states": "INTEGER",
+    "key_waypoints": "INTEGER",
+    "inflection_points": "INTEGER",
+    "total_turning": "REAL",
+    "max_turning": "REAL",
+    "max_curvature": "REAL",
+    "min_clearance": "REAL",
+    "smoothness": "REAL",
+}
+MEMORY_LIMIT_MB = 4096.0
+
+
+def _metric_values(points: np.ndarray, grid) -> dict[str, float | int]:
+    from .. import metrics as m
+
+    def count(value) -> int:
+        return int(value) if np.ndim(value) == 0 else len(value)
+
+    return {
+        "length": float(m.path_length(points)),
+        "states": len(points),
+        "key_waypoints": count(m.key_waypoints(points)),
+        "inflection_points": count(m.inflection_points(points)),
+        "total_turning": float(m.total_turning(points)),
+        "max_turning": float(m.max_turning(points)),
+        "max_curvature": float(m.max_curvature(points)),
+        "min_clearance": float(m.min_clearance(points, grid)),
+        "smoothness": float(m.smoothness(points)),
+    }
+
+
+@contextmanager
+def _ompl_log_level(level):
+    import ompl.util as ou
+
+    old = ou.getLogLevel()
+    ou.setLogLevel(level)
+    try:
+        yield
+    finally:
+        ou.setLogLevel(old)
+
+
+def make_planner(cfg: PlannerConfig, si, grid, robot: str = "point"):
+    """The planner object a configuration names, on space information ``si``."""
+    if cfg.type == "grid":
+        from .grid_planner import GridSearchPlanner
+
+        if robot != "point":
+            raise ValueError(f"grid planner {cfg.name!r} plans for a point robot on the cells; "
+                             f"robot {robot!r} needs a lattice or OMPL planner")
+
+        return GridSearchPlanner(si, grid, cfg.name, **cfg.params)
+    if cfg.type == "lattice":
+        from ..planner import ImprovedAStar
+
+        planner = ImprovedAStar(si, **cfg.params)
+        planner.setName(cfg.name)
+        return planner
+    if cfg.type == "ompl":
+        import ompl.geometric as og
+
+        planner = getattr(og, cfg.planner)(si)
+        planner.setName(cfg.name)
+        for key, value in cfg.params.items():
+            getattr(planner, ompl_setter(key))(value)
+        return planner
+    raise ValueError(f"unknown planner type {cfg.type!r}")
+
+
+def run_properties(pipelines: list[PipelineConfig]) -> list[tuple[str, str]]:
+    """``(property name, TYPE)`` of the extra run properties, in log order."""
+    out: list[tuple[str, str]] = []
+    for p in pipelines:
+        out += [(f"{p.key} time", "REAL"), (f"{p.key} valid", "BOOLEAN"),
+                (f"{p.key} exact free", "BOOLEAN")]
+        out += [(f"{p.key} {name}", t) for name, t in METRICS.items()]
+    return out
+
+
+def _apply_pipeline(pipe: PipelineConfig, path, si, grid, world=None) -> dict[str, Any]:
+    """Run one pipeline on a copy of ``path``; metrics of the result (NaN on failure)."""
+    import ompl.geometric as og
+
+    from ..distance import path_is_free
+    from ..ompl_support import path_to_array
+
+    out: dict[str, Any] = {"time": None, "valid": False, "exact_free": False, "error": None}
+    out.update(dict.fromkeys(METRICS))
+    work = og.PathGeometric(path)
+    t0 = time.perf_counter()
+    try:
+        if pipe.stages:
+            from ..smoothing import simplify_path
+
+            # in place; the RK4 stage repels from the FCL world when there is one, else
+            # from the grid's exact distance field
+            simplify_path(work, si, stages=list(pipe.stages),
+                          **({"world": world} if world is not None else {"grid": grid}))
+    except Exception as exc:  # a smoother failing is this pipeline's result, not the job's
+        out["time"] = time.perf_counter() - t0
+        out["error"] = f"{type(exc).__name__}: {exc}"
+        return out
+    out["time"] = time.perf_counter() - t0
+    points = grid.to_map(path_to_array(work)[:, :2])
+    out["valid"] = bool(work.check())
+    out["exact_free"] = bool(path_is_free(points, grid))
+    try:
+        out.update(_metric_values(points, grid))
+    except Exception as exc:
+        out["error"] = f"metrics: {type(exc).__name__}: {exc}"
+    out["path"] = np.round(points, 6).tolist()
+    return out
+
+
+ROBOTS = "point | fcl-point | circle:<r> | rectangle:<length>:<width> (metres)"
+
+
+def parse_robot(robot: str):
+    """Robot spec -> ``(footprint or None, space kind)``; ``"point"`` (None) is the fast
+    cell-lookup checker on R2, every other spec an FCL footprint (``rectangle`` on SE2)."""
+    from ..collision import Footprint
+
+    kind, _, rest = robot.partition(":")
+    try:
+        nums = [float(v) for v in rest.split(":")] if rest else []
+    except ValueError:
+        raise ValueError(f"robot {robot!r}: sizes must be numbers ({ROBOTS})") from None
+    if kind == "point" and not nums:
+        return None, "r2"
+    if kind == "fcl-point" and not nums:
+        return Footprint.point(), "r2"
+    if kind == "circle" and len(nums) == 1:
+        return Footprint.circle(nums[0]), "r2"
+    if kind == "rectangle" and len(nums) == 2:
+        return Footprint.rectangle(nums[0], nums[1]), "se2"
+    raise ValueError(f"unknown robot {robot!r} (expected {ROBOTS})")
+
+
+def _space_information(problem: Problem, robot: str):
+    """``(si, FCL world or None)`` for the problem and robot."""
+    from ..ompl_support import make_space_information
+
+    footprint, kind = parse_robot(robot)
+    if footprint is None:
+        return make_space_information(problem.grid, kind=kind), None
+    from ..collision import CollisionWorld, FCLValidityChecker
+
+    world = CollisionWorld.from_grid(problem.grid)
+    return make_space_information(
+        problem.grid, lambda si: FCLValidityChecker(si, world, footprint), kind=kind), world
+
+
+def _benchmark(job: Job, problem: Problem, record: dict[str, Any]) -> None:
+    import ompl.geometric as og
+    import ompl.tools as ot
+    import ompl.util as ou
+
+    from ..ompl_support import make_state
+
+    cfg = PlannerConfig.from_dict(job.planner)
+    pipes = [PipelineConfig.from_dict(p) for p in job.pipelines]
+    grid = problem.grid
+    si, world = _space_information(problem, job.robot)
+    setup = og.SimpleSetup(si)
+    start_xy, goal_xy = grid.to_world(grid.cell_centers(np.array([problem.start, problem.goal])))
+    setup.setStartAndGoalStates(make_state(si, *start_xy), make_state(si, *goal_xy))
+
+    bench = ot.Benchmark(setup, problem.spec)
+    for name, type_, value in (("job_id", "VARCHAR(16)", job.job_id),
+                               ("problem", "VARCHAR(256)", problem.spec),
+                               ("family", "VARCHAR(256)", problem.family),
+                               ("planner_config", "VARCHAR(128)", cfg.name),
+                               ("planner_type", "VARCHAR(16)", cfg.type),
+                               ("run_seed", "INTEGER", str(job.seed)),
+                               ("robot", "VARCHAR(64)", job.robot)):
+        bench.addExperimentParameter(name, type_, value)
+    made = []  # keeps our Python planners alive and reachable from the post-run event
+
+    def allocate(si_):
+        planner = make_planner(cfg, si_, grid, job.robot)
+        made.append(planner)
+        return planner
+
+    bench.addPlannerAllocator(allocate)
+    captured: dict[str, Any] = {}
+
+    def post_run(planner, run) -> None:
+        try:
+            captured["ompl"] = run.to_dict()
+            pdef = planner.getProblemDefinition()
+            exact = pdef.hasExactSolution()
+            out = {}
+            for pipe in pipes:
+                if exact:
+                    out[pipe.name] = _apply_pipeline(pipe, pdef.getSolutionPath(), si, grid,
+                                                     world)
+                else:
+                    empty = {"time": None, "valid": False, "exact_free": False,
+                             "error": "no exact solution"}
+                    out[pipe.name] = {**empty, **dict.fromkeys(METRICS)}
+            captured["pipelines"] = out
+        except Exception:  # an exception must not escape into OMPL's benchmark loop
+            captured["post_run_error"] = traceback.format_exc(limit=4)
+
+    bench.setPostRunEvent(post_run)
+    request = ot.Request(job.time_limit, MEMORY_LIMIT_MB, 1, 0.05, False, False, False)
+    with _ompl_log_level(ou.LogLevel.LOG_NONE):
+        # Reseeding after the first RNG exists makes OMPL log an error, yet every RNG made
+        # afterwards (all of this job's) draws from the reseeded generator: runs repeat.
+        ou.RNG.setSeed(job.seed)
+    with _ompl_log_level(ou.LogLevel.LOG_ERROR):
+        bench.benchmark(request)
+    if "post_run_error" in captured:
+        raise RuntimeError(f"post-run event failed:\n{captured['post_run_error']}")
+    if "ompl" not in captured:
+        raise RuntimeError("the benchmark recorded no run")
+    errors = [getattr(p, "last_error", None) for p in made]
+    record["error"] = next((e for e in errors if e), None)
+    record["ompl"] = captured["ompl"]
+    record["pipelines"] = captured["pipelines"]
+
+    fd, tmp = tempfile.mkstemp(suffix=".log", prefix="bench-")
+    os.close(fd)
+    try:
+        with _ompl_log_level(ou.LogLevel.LOG_ERROR):
+            bench.saveResultsToFile(tmp)
+        with open(tmp, encoding="utf-8") as fh:
+            log = fh.read()
+    finally:
+        os.unlink(tmp)
+    values = []
+    for pipe in pipes:
+        res = captured["pipelines"][pipe.name]
+        values += [res["time"], res["valid"], res["exact_free"]]
+        values += [res[name] for name in METRICS]
+    props = {name: (type_, v) for (name, type_), v in zip(run_properties(pipes), values,
+                                                           strict=True)}
+    record["log"] = add_run_properties(log, {f"geometric_{cfg.name}": [props]})
+
+
+def run_job(job: Job | dict[str, Any]) -> dict[str, Any]:
+    """Run one job; returns its result record (never raises, see the module docstring)."""
+    if isinstance(job, dict):
+        job = Job.from_dict(job)
+    t0 = time.perf_counter()
+    record: dict[str, Any] = {
+        "job_id": job.job_id, "problem": job.problem, "family": job.problem,
+        "planner": job.planner_name, "planner_type": job.planner.get("type"),
+        "planner_params": dict(job.planner.get("params", {})), "seed": job.seed, "time_limit": job.time_limit, "robot": job.robot,
+        "pipeline_names": list(job.pipeline_names), "status": "error", "error": None,
+        "ompl": {}, "pipelines": {}, "log": None,
+    }
+    try:
+        problem = load_problem(job.problem, data_dir=job.data_dir, paper_dir=job.paper_dir)
+        record["family"] = problem.family
+        _benchmark(job, problem, record)
+        record["status"] = "ok"
+    except Exception as exc:
+        record["error"] = f"{type(exc).__name__}: {exc}"
+        record["traceback"] = traceback.format_exc(limit=6)
+    record["wall_time"] = time.perf_counter() - t0
+    return record
+
+
+def is_finite(value) -> bool:
+    return value is not None and math.isfinite(float(value))

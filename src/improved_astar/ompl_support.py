@@ -1,0 +1,298 @@
+"""The thin OMPL layer shared by the project: spaces, space information, path conversions,
+and a clean interpreter exit.
+
+* :func:`make_space` builds an ``SE2StateSpace`` or ``RealVectorStateSpace(2)`` bounded by a
+  :class:`~improved_astar.maps.GridMap`'s world extent.
+* :func:`make_space_information` adds a validity checker and an explicit state validity
+  checking resolution (OMPL's default, 1 % of the space's extent, skips cell-sized obstacles).
+* :func:`path_to_array` / :func:`array_to_path` convert between ``og.PathGeometric`` and
+  NumPy arrays of world coordinates ``[x, y]`` or ``[x, y, yaw]``.
+* Exit hygiene: importing this module registers :func:`release_ompl_objects` with
+  :mod:`atexit`. The OMPL wheel (nanobind) prints a "nanobind: leaked N instances" wall when
+  OMPL objects are still alive while its extension module is torn down, which happens to
+  any OMPL object left in a module's globals (``__main__`` of a script, a test module).
+  The hook drops those references and collects garbage before teardown starts.
+"""
+
+from __future__ import annotations
+
+import atexit
+import gc
+import math
+import sys
+from collections.abc import Callable
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+
+from .maps import GridMap
+
+__all__ = [
+    "DEFAULT_CHECK_STEP",
+    "GridValidityChecker",
+    "array_to_path",
+    "make_space",
+    "make_space_information",
+    "make_state",
+    "path_to_array",
+    "release_ompl_objects",
+    "space_kind",
+    "state_to_array",
+]
+
+#: Default distance between two validity checks along a motion, in cells (a quarter cell,
+#: so a motion cannot step over a one-cell obstacle).
+DEFAULT_CHECK_STEP = 0.25
+
+
+# -- spaces -------------------------------------------------------------------------------
+def make_space(grid: GridMap, kind: str = "se2") -> ob.StateSpace:
+    """A state space bounded by ``grid``'s world extent.
+
+    ``kind="se2"``: ``SE2StateSpace`` (x, y in metres, yaw in radians, yaw in [-pi, pi));
+    ``kind="r2"``: ``RealVectorStateSpace(2)`` (x, y in metres). The bounds are
+    ``origin`` to ``origin + resolution * (width, height)``.
+    """
+    if kind == "se2":
+        space = ob.SE2StateSpace()
+    elif kind == "r2":
+        space = ob.RealVectorStateSpace(2)
+    else:
+        raise ValueError(f"kind must be 'se2' or 'r2', got {kind!r}")
+    ox, oy = grid.origin
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0, ox)
+    bounds.setHigh(0, ox + grid.resolution * grid.width)
+    bounds.setLow(1, oy)
+    bounds.setHigh(1, oy + grid.resolution * grid.height)
+    space.setBounds(bounds)
+    return space
+
+
+def space_kind(space_or_si: ob.StateSpace | ob.SpaceInformation) -> str:
+    """``"se2"`` or ``"r2"`` for the spaces this library supports; ``ValueError`` otherwise."""
+    space = space_or_si
+    if isinstance(space_or_si, ob.SpaceInformation):
+        space = space_or_si.getStateSpace()
+    if isinstance(space, ob.SE2StateSpace):
+        return "se2"
+    if isinstance(space, ob.RealVectorStateSpace) and space.getDimension() == 2:
+        return "r2"
+    raise ValueError(
+        f"unsupported state space {type(space).__name__}: expected SE2StateSpace or "
+        "RealVectorStateSpace(2)"
+    )
+
+
+def space_bounds(space_or_si: ob.StateSpace | ob.SpaceInformation) -> np.ndarray:
+    """``[[xmin, ymin], [xmax, ymax]]`` of a supported space, in metres."""
+    space = space_or_si
+    if isinstance(space_or_si, ob.SpaceInformation):
+        space = space_or_si.getStateSpace()
+    space_kind(space)
+    b = space.getBounds()
+    return np.array([list(b.low)[:2], list(b.high)[:2]], dtype=float)
+
+
+class GridValidityChecker(ob.StateValidityChecker):
+    """A point robot on a :class:`GridMap`: a state is valid when it is inside the map and its
+    cell is free. The default checker of :func:`make_space_information`; for real footprints
+    use :class:`improved_astar.collision.FCLValidityChecker`.
+    """
+
+    def __init__(self, si: ob.SpaceInformation, grid: GridMap):
+        super().__init__(si)
+        # No reference to ``si`` is kept: si owns this checker.
+        self._grid = grid
+        self._se2 = space_kind(si) == "se2"
+
+    def isValid(self, state: ob.State) -> bool:
+        if self._se2:
+            x, y = state.getX(), state.getY()
+        else:
+            x, y = state[0], state[1]
+        g = self._grid
+        mx = (x - g.origin[0]) / g.resolution
+        my = (y - g.origin[1]) / g.resolution
+        if not (0.0 <= mx < g.width and 0.0 <= my < g.height):
+            return False
+        return not bool(g.occupancy[int(my), int(mx)])
+
+
+def make_space_information(
+    grid: GridMap,
+    checker: Callable[[ob.SpaceInformation], ob.StateValidityChecker] | None = None,
+    *,
+    kind: str = "se2",
+    check_step: float = DEFAULT_CHECK_STEP,
+) -> ob.SpaceInformation:
+    """A set-up ``SpaceInformation`` over :func:`make_space` ``(grid, kind)``.
+
+    Parameters
+    ----------
+    grid
+        The map; it sets the bounds and, with ``checker=None``, the obstacles.
+    checker
+        Factory ``si -> StateValidityChecker`` (e.g.
+        ``lambda si: FCLValidityChecker(si, world, footprint)``); ``None`` uses
+        :class:`GridValidityChecker` (point robot on the grid's cells).
+    check_step
+        Distance between validity checks along a motion, in cells (``grid.resolution``
+        metres each). For SE2 the step is measured in OMPL's SE2 distance, which adds
+        0.5 * |yaw change| to the translation, so rotations are sampled as well.
+    """
+    if not (math.isfinite(check_step) and check_step > 0):
+        raise ValueError(f"check_step must be a positive number of cells, got {check_step}")
+    space = make_space(grid, kind)
+    si = ob.SpaceInformation(space)
+    si.setStateValidityChecker(
+        GridValidityChecker(si, grid) if checker is None else checker(si)
+    )
+    si.setStateValidityCheckingResolution(
+        min(1.0, check_step * grid.resolution / space.getMaximumExtent())
+    )
+    si.setup()
+    return si
+
+
+# -- states and paths ---------------------------------------------------------------------
+def make_state(si: ob.SpaceInformation, x: float, y: float, yaw: float = 0.0) -> ob.State:
+    """A new state of ``si`` at world ``(x, y)`` (metres) with ``yaw`` (radians, SE2 only)."""
+    state = si.allocState()
+    set_state(state, x, y, yaw, se2=space_kind(si) == "se2")
+    return state
+
+
+def set_state(state: ob.State, x: float, y: float, yaw: float = 0.0, *, se2: bool) -> None:
+    """Write ``(x, y[, yaw])`` into an SE2 (``se2=True``) or RealVector(2) state."""
+    if se2:
+        state.setXY(float(x), float(y))
+        # SE2 yaw lives in [-pi, pi]; wrap (only when needed, to keep exact values)
+        if not -math.pi <= yaw <= math.pi:
+            yaw = math.atan2(math.sin(yaw), math.cos(yaw))
+        state.setYaw(float(yaw))
+    else:
+        state[0] = float(x)
+        state[1] = float(y)
+
+
+def state_to_array(state: ob.State) -> np.ndarray:
+    """``[x, y, yaw]`` of an SE2 state or ``[x, y]`` of a RealVector(2) state (world units)."""
+    if isinstance(state, ob.SE2StateType):
+        return np.array([state.getX(), state.getY(), state.getYaw()])
+    return np.array([state[0], state[1]])
+
+
+def path_to_array(path: og.PathGeometric) -> np.ndarray:
+    """The states of ``path`` as float world coordinates.
+
+    Returns ``(N, 3)`` ``[x, y, yaw]`` for SE2 paths, ``(N, 2)`` ``[x, y]`` for RealVector(2)
+    paths (``N`` = ``path.getStateCount()``; an empty path gives shape ``(0, 2)``).
+    """
+    n = path.getStateCount()
+    if n == 0:
+        return np.zeros((0, 2))
+    return np.array([state_to_array(path.getState(i)) for i in range(n)], dtype=float)
+
+
+def array_to_path(si: ob.SpaceInformation, array: np.ndarray) -> og.PathGeometric:
+    """A ``PathGeometric`` of ``si`` through the world points of ``array``.
+
+    ``array`` is ``(N, 2)`` ``[x, y]`` or ``(N, 3)`` ``[x, y, yaw]``. For an SE2 space and
+    ``(N, 2)`` input, each state's yaw is the direction of its outgoing segment (the last
+    state keeps the previous yaw; repeated points keep the previous yaw too). For a
+    RealVector(2) space a yaw column is ignored.
+    """
+    pts = np.asarray(array, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] not in (2, 3):
+        raise ValueError(f"array must have shape (N, 2) or (N, 3), got {pts.shape}")
+    if not np.all(np.isfinite(pts)):
+        raise ValueError("array contains NaN or infinite values")
+    se2 = space_kind(si) == "se2"
+    if se2 and pts.shape[1] == 2:
+        yaw = _yaw_along(pts)
+    elif se2:
+        yaw = pts[:, 2]
+    else:
+        yaw = np.zeros(len(pts))
+    path = og.PathGeometric(si)
+    state = si.allocState()
+    for (x, y), a in zip(pts[:, :2], yaw, strict=True):
+        set_state(state, x, y, a, se2=se2)
+        path.append(state)  # append copies the state
+    return path
+
+
+def _yaw_along(pts: np.ndarray) -> np.ndarray:
+    """Yaw (radians) of each point's outgoing segment; zero-length segments keep the last."""
+    n = len(pts)
+    yaw = np.zeros(n)
+    last = 0.0
+    seen = False
+    d = np.diff(pts[:, :2], axis=0)
+    for i in range(n - 1):
+        if np.hypot(*d[i]) > 1e-12:
+            last = math.atan2(d[i, 1], d[i, 0])
+            if not seen:
+                yaw[:i] = last  # leading repeated points face the first motion
+                seen = True
+        yaw[i] = last
+    if n:
+        yaw[n - 1] = last
+    return yaw
+
+
+# -- exit hygiene -------------------------------------------------------------------------
+def _is_ompl_instance(value: object) -> bool:
+    return any(c.__module__.startswith("ompl.") for c in type(value).__mro__[:-1])
+
+
+def _holds_ompl(value: object, depth: int = 2) -> bool:
+    """True when ``value`` is an OMPL object or holds one within ``depth`` levels of
+    containers or plain objects' attributes (containers: the first 1000 items)."""
+    try:
+        if isinstance(value, type | type(sys)):  # classes and modules are not released
+            return False
+        if _is_ompl_instance(value):
+            return True
+        if depth == 0:
+            return False
+        if isinstance(value, dict):
+            items = list(value.values())
+        elif isinstance(value, list | tuple | set | frozenset):
+            items = list(value)
+        else:
+            attrs = getattr(value, "__dict__", None)
+            items = list(attrs.values()) if isinstance(attrs, dict) else []
+        return any(_holds_ompl(v, depth - 1) for v in items[:1000])
+    except Exception:  # an exotic object that resists inspection is left alone
+        return False
+
+
+def release_ompl_objects() -> int:
+    """Drop module-global references to OMPL objects, then collect garbage.
+
+    Registered with :mod:`atexit` when this module is imported, so that no OMPL object
+    (nor an object holding one) survives to the teardown of the OMPL extension, which is
+    what makes nanobind print its "leaked instances" report. Call it yourself only at the
+    very end of a program: it deletes such globals from every non-OMPL module, ``__main__``
+    included. Returns the number of globals deleted.
+    """
+    released = 0
+    for module in list(sys.modules.values()):
+        name = getattr(module, "__name__", None)
+        if not isinstance(name, str) or name == "ompl" or name.startswith("ompl."):
+            continue
+        namespace = getattr(module, "__dict__", None)
+        if not isinstance(namespace, dict):
+            continue
+        for key in reversed(list(namespace)):
+            if not key.startswith("__") and _holds_ompl(namespace[key]):
+                del namespace[key]
+                released += 1
+    gc.collect()
+    return released
+
+
+atexit.register(release_ompl_objects)

@@ -1,0 +1,112 @@
+"""Splicing our run properties into OMPL's log, checked with OMPL's own log parser."""
+
+import math
+import sqlite3
+
+import ompl.base as ob
+import ompl.geometric as og
+import ompl.tools as ot
+import ompl.util as ou
+import pytest
+
+from improved_astar.bench.ompl_log import (
+    LogFormatError,
+    add_run_properties,
+    build_database,
+    format_value,
+)
+
+
+@pytest.fixture(scope="module")
+def two_planner_log(tmp_path_factory):
+    """A real OMPL log: RRTConnect (2 runs) and RRT* (2 runs, with progress data)."""
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0.0)
+    bounds.setHigh(10.0)
+    space.setBounds(bounds)
+    setup = og.SimpleSetup(space)
+    setup.setStateValidityChecker(lambda s: not (4 < s[0] < 6 and s[1] < 8))
+    start, goal = space.allocState(), space.allocState()
+    start[0], start[1], goal[0], goal[1] = 1.0, 1.0, 9.0, 1.0
+    setup.setStartAndGoalStates(start, goal)
+    bench = ot.Benchmark(setup, "splice")
+    si = setup.getSpaceInformation()
+    bench.addPlanner(og.RRTConnect(si))
+    bench.addPlanner(og.RRTstar(si))
+    old = ou.getLogLevel()
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    try:
+        bench.benchmark(ot.Request(0.05, 1000.0, 2, 0.01, False, False, False))
+        path = tmp_path_factory.mktemp("log") / "two.log"
+        bench.saveResultsToFile(str(path))
+    finally:
+        ou.setLogLevel(old)
+    text = path.read_text()
+    del bench, setup, si, space, bounds, start, goal
+    return text
+
+
+def runs_of(db):
+    con = sqlite3.connect(str(db))
+    con.row_factory = sqlite3.Row
+    rows = [dict(r) for r in con.execute(
+        "SELECT runs.*, plannerConfigs.name AS planner FROM runs "
+        "JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id ORDER BY runs.id")]
+    progress = con.execute("SELECT COUNT(*) FROM progress").fetchone()[0]
+    con.close()
+    return rows, progress
+
+
+def test_spliced_properties_become_columns(two_planner_log, tmp_path):
+    assert "progress properties for each run" in two_planner_log  # RRT* wrote progress data
+    extra = {
+        "geometric_RRTConnect": [
+            {"rk4 length": ("REAL", 12.5), "rk4 inflection points": ("INTEGER", 3),
+             "rk4 valid": ("BOOLEAN", True)},
+            {"rk4 length": ("REAL", math.nan), "rk4 inflection points": ("INTEGER", None),
+             "rk4 valid": ("BOOLEAN", False)}],
+        "geometric_RRTstar": [
+            {"rk4 length": ("REAL", 0.1 + 0.2), "rk4 inflection points": ("INTEGER", 0),
+             "rk4 valid": ("BOOLEAN", True)},
+            {"rk4 length": ("REAL", 7.0), "rk4 inflection points": ("INTEGER", 11),
+             "rk4 valid": ("BOOLEAN", True)}],
+    }
+    text = add_run_properties(two_planner_log, extra)
+    (tmp_path / "plain.log").write_text(two_planner_log)
+    (tmp_path / "ours.log").write_text(text)
+    plain, plain_progress = runs_of(build_database(tmp_path / "plain.db", [tmp_path / "plain.log"]))
+    ours, ours_progress = runs_of(build_database(tmp_path / "ours.db", [tmp_path / "ours.log"]))
+    assert len(ours) == len(plain) == 4
+    assert ours_progress == plain_progress > 0  # the progress section still parses
+    got = [(r["planner"], r["rk4_length"], r["rk4_inflection_points"], r["rk4_valid"])
+           for r in ours]
+    assert got == [("geometric_RRTConnect", 12.5, 3, 1), ("geometric_RRTConnect", None, None, 0),
+                   ("geometric_RRTstar", 0.1 + 0.2, 0, 1), ("geometric_RRTstar", 7.0, 11, 1)]
+    for a, b in zip(plain, ours, strict=True):  # OMPL's own columns are untouched
+        assert {k: v for k, v in b.items() if not k.startswith("rk4")} == a
+
+
+def test_untouched_when_nothing_to_add(two_planner_log):
+    assert add_run_properties(two_planner_log, {}) == two_planner_log
+
+
+def test_errors(two_planner_log):
+    with pytest.raises(ValueError, match="1 extra property rows for 2 runs"):
+        add_run_properties(two_planner_log, {"geometric_RRTConnect": [{"a": ("REAL", 1)}]})
+    with pytest.raises(ValueError, match="not in the log"):
+        add_run_properties(two_planner_log, {"geometric_PRM": []})
+    with pytest.raises(ValueError, match="type must be"):
+        add_run_properties(two_planner_log,
+                           {"geometric_RRTConnect": [{"a": ("TEXT", 1)}, {"a": ("TEXT", 2)}]})
+    with pytest.raises(ValueError, match="property name"):
+        add_run_properties(two_planner_log,
+                           {"geometric_RRTConnect": [{"a;b": ("REAL", 1)}, {"a;b": ("REAL", 2)}]})
+    with pytest.raises(LogFormatError):
+        add_run_properties("not a log", {})
+
+
+def test_format_value():
+    assert format_value(0.1, "REAL") == "0.1" and float(format_value(1 / 3, "REAL")) == 1 / 3
+    assert format_value(math.inf, "REAL") == "nan" and format_value(None, "INTEGER") == "nan"
+    assert format_value(True, "BOOLEAN") == "1" and format_value(4.0, "INTEGER") == "4"

@@ -1,0 +1,117 @@
+"""Problem specs: generated random maps, MovingAI scenarios, map files."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from improved_astar.bench.problems import (
+    ProblemError,
+    expand_specs,
+    load_problem,
+    random_map,
+    reachable,
+)
+
+SHARED = Path(__file__).resolve().parents[3] / "shared"
+MOVINGAI = SHARED / "data" / "movingai"
+
+
+def bfs_reachable(occ: np.ndarray, start, goal) -> bool:
+    """Plain breadth-first search over 4-neighbours (the reference for ``reachable``)."""
+    h, w = occ.shape
+    seen = {start}
+    frontier = [start]
+    while frontier:
+        x, y = frontier.pop()
+        if (x, y) == goal:
+            return True
+        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            n = (x + dx, y + dy)
+            if 0 <= n[0] < w and 0 <= n[1] < h and not occ[n[1], n[0]] and n not in seen:
+                seen.add(n)
+                frontier.append(n)
+    return False
+
+
+def test_random_map_density_determinism_and_connectivity():
+    for seed in range(20):
+        g = random_map(20, 20, 0.3, seed)
+        assert g.shape == (20, 20)
+        assert int(g.occupancy.sum()) == round(0.3 * 398)
+        assert not g.occupancy[0, 0] and not g.occupancy[19, 19]
+        assert bfs_reachable(g.occupancy, (0, 0), (19, 19))
+        assert np.array_equal(g.occupancy, random_map(20, 20, 0.3, seed).occupancy)
+    assert not np.array_equal(random_map(20, 20, 0.3, 1).occupancy,
+                              random_map(20, 20, 0.3, 2).occupancy)
+    # a rectangular map keeps (height, width) = numpy's (rows, columns)
+    assert random_map(7, 4, 0.2, 0).shape == (4, 7)
+
+
+def test_reachable_agrees_with_bfs_and_forbids_corner_cutting():
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        occ = rng.random((8, 9)) < 0.4
+        occ[0, 0] = occ[7, 8] = False
+        assert reachable(occ, (0, 0), (8, 7)) == bfs_reachable(occ, (0, 0), (8, 7))
+    # two free cells touching only at a corner are not connected
+    occ = np.array([[False, True], [True, False]])
+    assert not reachable(occ, (0, 0), (1, 1))
+
+
+def test_random_map_rejects_impossible_density():
+    with pytest.raises(ProblemError, match="density"):
+        random_map(10, 10, 1.0, 0)
+    with pytest.raises(ProblemError, match="no connected"):
+        random_map(4, 4, 0.95, 0)
+
+
+def test_expand_specs_ranges_and_errors():
+    specs = expand_specs(["random:20x20:0.30:0-2", "movingai:arena:3-4", "random:20x20:0.3:1"])
+    assert specs == ["random:20x20:0.3:0", "random:20x20:0.3:1", "random:20x20:0.3:2",
+                     "movingai:arena:3", "movingai:arena:4"]
+    with pytest.raises(ProblemError, match="unknown problem kind 'randum'"):
+        expand_specs(["randum:20x20:0.3:1"])
+    with pytest.raises(ProblemError, match="empty range"):
+        expand_specs(["random:20x20:0.3:5-2"])
+    with pytest.raises(ProblemError, match="expected random"):
+        expand_specs(["random:20:0.3:1"])
+
+
+def test_random_problem_has_corner_start_and_goal():
+    p = load_problem("random:12x10:0.2:4")
+    assert (p.start, p.goal) == ((0, 0), (11, 9))
+    assert p.family == "random:12x10:0.2"
+    assert np.array_equal(p.grid.occupancy, random_map(12, 10, 0.2, 4).occupancy)
+
+
+@pytest.mark.skipif(not MOVINGAI.is_dir(), reason="shared MovingAI data not present")
+def test_movingai_scenario_problem():
+    from improved_astar.scenarios import load_scenarios
+
+    p = load_problem("movingai:arena:7", data_dir=MOVINGAI)
+    scen = load_scenarios(MOVINGAI / "arena.map.scen")[7]
+    assert (p.start, p.goal) == (scen.start, scen.goal)
+    assert p.grid.shape == (49, 49) and p.family == "movingai:arena"
+    # the MAPF naming: maze-32-32-2.map pairs with maze-32-32-2-random-1.scen
+    q = load_problem("movingai:maze-32-32-2:0", data_dir=MOVINGAI)
+    assert q.grid.shape == (32, 32)
+    with pytest.raises(ProblemError, match="only"):
+        load_problem("movingai:arena:100000", data_dir=MOVINGAI)
+    with pytest.raises(ProblemError, match="not found"):
+        load_problem("movingai:no-such-map:0", data_dir=MOVINGAI)
+
+
+def test_map_file_problem_checks_start_and_goal(tmp_path):
+    occ = np.zeros((5, 6), bool)
+    occ[:, 3] = True
+    np.save(tmp_path / "wall.npy", occ)
+    path = tmp_path / "wall.npy"
+    with pytest.raises(ProblemError, match="not reachable"):
+        load_problem(f"map:{path}:0,0:5,4")
+    with pytest.raises(ProblemError, match=r"goal cell \(3, 1\) is outside the map or blocked"):
+        load_problem(f"map:{path}:0,0:3,1")
+    occ[2, 3] = False
+    np.save(tmp_path / "gap.npy", occ)
+    p = load_problem(f"map:{tmp_path / 'gap.npy'}:0,0:5,4")
+    assert (p.start, p.goal) == ((0, 0), (5, 4))

@@ -1,0 +1,371 @@
+"""RK4 smoother: eq. 6-9 against hand computation, equilibria, the validity guarantee (checked
+independently by dense sampling of the occupancy grid), bad input, and the OMPL stage."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from improved_astar.distance import path_is_free
+from improved_astar.maps import GridMap
+from improved_astar.search import plan
+from improved_astar.smoothing import (
+    STAGES,
+    RK4Smoother,
+    force_terms,
+    resample_path,
+    simplify_path,
+    smooth_rk4,
+)
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+
+
+def _empty(n: int = 40) -> GridMap:
+    return GridMap(np.zeros((n, n), bool))
+
+
+def _dense_free(path: np.ndarray, grid: GridMap, step: float = 0.01) -> bool:
+    """Independent check: sample every ``step`` cells, each sample's cell must be free and
+    inside the map (the half-open cell convention, no distance code involved)."""
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        n = max(int(np.ceil(np.linalg.norm(b - a) / step)), 1) + 1
+        pts = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+        cx, cy = np.floor(pts[:, 0]).astype(int), np.floor(pts[:, 1]).astype(int)
+        if np.any((cx < 0) | (cy < 0) | (cx >= grid.width) | (cy >= grid.height)):
+            return False
+        if grid.occupancy[cy, cx].any():
+            return False
+    return True
+
+
+def _turns(path: np.ndarray) -> np.ndarray:
+    d = np.diff(path, axis=0)
+    heading = np.arctan2(d[:, 1], d[:, 0])
+    return np.angle(np.exp(1j * np.diff(heading)))
+
+
+# -- eq. 6-9 by hand --------------------------------------------------------------------------
+def test_one_rk4_step_matches_hand_computation():
+    # Middle point of (9,9)-(10,10)-(11,9), far from obstacles (r = 0.5): dy/dt = 0.1 (1 - y)
+    # + 0.3 (0 + 0 - 2 y) = 0.1 - 0.7 y in the frame y = Y - 9, x stays put by symmetry.
+    path = np.array([[9.0, 9.0], [10.0, 10.0], [11.0, 9.0]])
+    out, rep = smooth_rk4(path, _empty(), max_iterations=1, spacing=10.0)
+    f = lambda y: 0.1 - 0.7 * y  # noqa: E731
+    k1 = f(1.0)
+    k2 = f(1.0 + 0.5 * k1)
+    k3 = f(1.0 + 0.5 * k2)
+    k4 = f(1.0 + k3)
+    y1 = 1.0 + (k1 + 2 * k2 + 2 * k3 + k4) / 6.0
+    assert y1 == pytest.approx(0.569575, abs=1e-12)  # the number written out by hand
+    np.testing.assert_allclose(out, [[9.0, 9.0], [10.0, 9.0 + y1], [11.0, 9.0]], atol=1e-12)
+    assert rep.iterations == 1
+    assert rep.final_change == pytest.approx(1.0 - y1)
+    assert not rep.converged
+
+
+def test_force_terms_follow_their_formulas():
+    occ = np.zeros((10, 10), bool)
+    occ[:, 5] = True  # wall x in [5, 6]
+    grid = GridMap(occ)
+    p0 = np.array([[1.0, 2.0], [2.0, 3.0], [4.7, 4.0], [3.0, 6.0]])
+    p = p0 + np.array([[0.0, 0.0], [0.2, -0.1], [0.0, 0.0], [0.0, 0.0]])
+    f = force_terms(p, p0, grid, alpha=0.1, beta=0.3, gamma=0.6, radius=0.5)
+    np.testing.assert_allclose(f["attract"], 0.1 * (p0 - p))
+    np.testing.assert_allclose(f["smooth"][1], 0.3 * (p[0] + p[2] - 2 * p[1]))
+    np.testing.assert_allclose(f["smooth"][2], 0.3 * (p[1] + p[3] - 2 * p[2]))
+    # Point 2 is 0.3 from the wall: gamma (1/d - 1/r) / d^2 pointing -x; the others feel none.
+    d = 0.3
+    np.testing.assert_allclose(f["repel"][2], [-0.6 * (1 / d - 1 / 0.5) / d**2, 0.0])
+    np.testing.assert_allclose(f["repel"][[0, 1, 3]], 0.0)
+    assert f["distance"][2] == pytest.approx(0.3)
+    np.testing.assert_allclose(f["total"][[0, -1]], 0.0)  # fixed end points
+    np.testing.assert_allclose(f["total"][1:-1], (f["attract"] + f["smooth"] + f["repel"])[1:-1])
+
+
+def test_straight_path_in_free_space_is_a_fixed_point():
+    path = np.column_stack([np.linspace(5, 30, 26), np.linspace(8, 20, 26)])
+    out, rep = smooth_rk4(path, _empty())
+    np.testing.assert_allclose(out, resample_path(path, 1.0)[0], atol=1e-12)
+    assert len(out) == 51  # each 1.1-cell segment split in two
+    assert rep.converged and rep.iterations == 1 and rep.final_change < 1e-12
+
+
+def test_free_space_converges_to_the_spring_equilibrium():
+    # Zigzag far from every obstacle: F = alpha (P0 - P) + beta L P, fixed ends, so the
+    # equilibrium solves (alpha I - beta L) P = alpha P0 on the interior.
+    n = 12
+    p0 = np.column_stack([10.0 + np.arange(n), 15.0 + (np.arange(n) % 2)])
+    out, rep = smooth_rk4(p0, _empty(), spacing=10.0, max_iterations=5000, threshold=1e-12)
+    assert rep.converged
+    alpha, beta = 0.1, 0.3
+    k = n - 2
+    a = (alpha + 2 * beta) * np.eye(k) - beta * (np.eye(k, k=1) + np.eye(k, k=-1))
+    rhs = alpha * p0[1:-1].copy()
+    rhs[0] += beta * p0[0]
+    rhs[-1] += beta * p0[-1]
+    expected = np.linalg.solve(a, rhs)
+    np.testing.assert_allclose(out[1:-1], expected, atol=1e-9)
+    np.testing.assert_array_equal(out[[0, -1]], p0[[0, -1]])
+
+
+def test_resample_keeps_vertices_and_bounds_spacing():
+    path = np.array([[0.5, 0.5], [3.5, 0.5], [3.5, 1.0], [5.5, 3.0]])
+    pts, source = resample_path(path, 1.0)
+    assert np.all(np.hypot(*np.diff(pts, axis=0).T) <= 1.0 + 1e-12)
+    np.testing.assert_array_equal(pts[np.isin(source, [0, 1, 2, 3])], path)
+
+
+# -- the guarantee ------------------------------------------------------------------------------
+def _corner_map() -> tuple[GridMap, np.ndarray]:
+    occ = np.zeros((12, 12), bool)
+    occ[0:7, 4:8] = True  # a block the path must go around
+    grid = GridMap(occ)
+    res = plan(grid, (1, 1), (10, 1), method="astar")
+    assert res.found
+    return grid, res.path
+
+
+def test_springs_alone_would_cut_the_corner_and_the_repair_prevents_it():
+    grid, path = _corner_map()
+    # No repulsion and strong springs: the raw RK4 result crosses the block.
+    out, rep = smooth_rk4(path, grid, gamma=0.0, beta=0.5, alpha=0.01, max_iterations=300)
+    assert rep.interpolated + rep.pulled_back + rep.reverted > 0
+    assert rep.valid and path_is_free(out, grid) and _dense_free(out, grid)
+    np.testing.assert_array_equal(out[[0, -1]], path[[0, -1]])
+    assert np.sum(np.hypot(*np.diff(out, axis=0).T)) < np.sum(np.hypot(*np.diff(path, axis=0).T))
+
+
+def test_default_smoothing_shortens_and_keeps_clear():
+    grid, path = _corner_map()
+    out, rep = smooth_rk4(path, grid)
+    assert rep.valid and _dense_free(out, grid)
+    assert np.abs(_turns(out)).max() < np.abs(_turns(path)).max()
+    out_m, rep_m = smooth_rk4(path, grid, margin=0.3)
+    assert path_is_free(out_m, grid, margin=0.3)
+
+
+def _inflections(path: np.ndarray, tol: float = 1e-3) -> int:
+    """Sign changes of the turning direction, ignoring turns below ``tol`` radians."""
+    t = _turns(path)
+    s = np.sign(t[np.abs(t) > tol])
+    return int(np.sum(s[1:] != s[:-1]))
+
+
+def _key_waypoints(path: np.ndarray) -> int:
+    return int(np.sum(np.abs(_turns(path)) > 1e-9))
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), density=st.floats(0.0, 0.35),
+       size=st.integers(8, 28), method=st.sampled_from(["astar", "improved"]))
+def test_property_random_maps_and_paths(seed, density, size, method):
+    rng = np.random.default_rng(seed)
+    occ = rng.random((size, size)) < density
+    free = np.argwhere(~occ)
+    assume(len(free) >= 2)
+    (sy, sx), (gy, gx) = free[rng.choice(len(free), 2, replace=False)]
+    grid = GridMap(occ)
+    res = plan(grid, (int(sx), int(sy)), (int(gx), int(gy)), method=method)
+    assume(res.found and len(res.path) >= 3)
+    out, rep = smooth_rk4(res.path, grid)
+    assert rep.valid
+    assert _dense_free(out, grid)
+    assert path_is_free(out, grid)
+    np.testing.assert_array_equal(out[0], res.path[0])
+    np.testing.assert_array_equal(out[-1], res.path[-1])
+    assert _inflections(out) <= _key_waypoints(res.path)
+
+
+# -- bad input ----------------------------------------------------------------------------------
+def test_bad_paths():
+    grid = _empty(10)
+    with pytest.raises(ValueError, match="at least 2"):
+        smooth_rk4(np.array([[1.0, 1.0]]), grid)
+    with pytest.raises(ValueError, match="shape"):
+        smooth_rk4(np.zeros((4, 3)), grid)
+    with pytest.raises(ValueError, match="NaN"):
+        smooth_rk4(np.array([[1.0, 1.0], [np.nan, 2.0], [3.0, 3.0]]), grid)
+    # Two points (or three with a duplicate): one segment, returned unchanged.
+    two = np.array([[1.5, 1.5], [5.5, 2.5]])
+    for p in (two, np.array([two[0], two[0], two[1]])):
+        out, rep = smooth_rk4(p, grid)
+        np.testing.assert_array_equal(out, p)
+        assert rep.passthrough and "fewer than 3" in rep.passthrough
+    # Duplicates elsewhere are dropped: same result as without them.
+    zig = np.array([[1.5, 1.5], [2.5, 2.5], [3.5, 2.5], [4.5, 3.5], [5.5, 3.5]])
+    dup = np.insert(zig, [1, 3, 3], zig[[1, 3, 3]], axis=0)
+    np.testing.assert_allclose(smooth_rk4(dup, grid)[0], smooth_rk4(zig, grid)[0])
+
+
+def test_invalid_input_path():
+    occ = np.zeros((10, 10), bool)
+    occ[4, 4] = True
+    grid = GridMap(occ)
+    through = np.array([[1.5, 4.5], [3.5, 4.5], [6.5, 4.5], [8.5, 5.5]])  # crosses (4, 4)
+    with pytest.raises(ValueError, match="not collision-free"):
+        smooth_rk4(through, grid)
+    out, rep = smooth_rk4(through, grid, invalid_input="passthrough")
+    np.testing.assert_array_equal(out, through)
+    assert rep.passthrough and not rep.valid and not rep.input_valid
+    # "smooth": every output segment is valid or an unchanged invalid input segment.
+    out, rep = smooth_rk4(through, grid, invalid_input="smooth")
+    p0, _ = resample_path(through, 1.0)
+    ok = np.array([path_is_free(seg, grid) for seg in zip(out[:-1], out[1:], strict=True)])
+    on_input = np.all(out[:-1] == p0[:-1], axis=1) & np.all(out[1:] == p0[1:], axis=1)
+    assert np.all(ok | on_input)
+    assert not rep.input_valid
+
+
+@pytest.mark.parametrize("name, value", [
+    ("alpha", -0.1), ("beta", math.nan), ("gamma", -1.0), ("radius", 0.0), ("step", -1.0),
+    ("spacing", 0.0), ("threshold", -0.01), ("max_iterations", -1), ("max_iterations", 2.5),
+    ("min_distance", 0.6), ("margin", -0.2), ("invalid_input", "ignore"),
+])
+def test_parameters_out_of_range(name, value):
+    with pytest.raises(ValueError, match=name):
+        smooth_rk4(np.array([[1.5, 1.5], [2.5, 2.5], [3.5, 2.5]]), _empty(10), **{name: value})
+
+
+# -- OMPL ---------------------------------------------------------------------------------------
+ompl_support = pytest.importorskip("improved_astar.ompl_support")
+
+
+def _world_path(grid: GridMap, method: str = "improved") -> np.ndarray:
+    res = plan(grid, (1, 1), (grid.width - 2, grid.height - 2), method=method)
+    assert res.found
+    return grid.to_world(res.path)
+
+
+def _maze(resolution: float = 0.1) -> GridMap:
+    occ = np.zeros((24, 24), bool)
+    occ[0:16, 6] = True
+    occ[8:24, 12] = True
+    occ[0:16, 18] = True
+    return GridMap(occ, resolution=resolution, origin=(1.0, -2.0))
+
+
+@pytest.mark.parametrize("kind", ["r2", "se2"])
+def test_rk4_stage_modifies_the_path_in_place(kind):
+    grid = _maze()
+    si = ompl_support.make_space_information(grid, kind=kind)
+    pts = _world_path(grid)
+    path = ompl_support.array_to_path(si, pts)
+    smoother = RK4Smoother(si, grid=grid)
+    assert smoother.smooth(path) is True
+    out = ompl_support.path_to_array(path)
+    assert path.check()
+    np.testing.assert_allclose(out[[0, -1], :2], pts[[0, -1]])
+    assert smoother.last_report.valid and smoother.last_report.iterations > 0
+    assert path.length() < ompl_support.array_to_path(si, pts).length()
+    # Independent check of the positions on the grid, 0.01 cells apart.
+    assert _dense_free(grid.to_map(out[:, :2]), grid)
+    if kind == "se2":  # interior yaw follows the tangent (central difference)
+        lam = smoother.last_report.blend
+        d = out[2:, :2] - out[:-2, :2]
+        tangent = np.arctan2(d[:, 1], d[:, 0])
+        err = np.angle(np.exp(1j * (out[1:-1, 2] - tangent)))
+        np.testing.assert_allclose(err[lam[1:-1] == 1.0], 0.0, atol=1e-9)
+
+
+def test_rk4_stage_footprint_is_checked_by_the_validity_checker():
+    collision = pytest.importorskip("improved_astar.collision")
+    grid = _maze(resolution=1.0)
+    world = collision.CollisionWorld.from_grid(grid)
+    robot = collision.Footprint.rectangle(0.8, 0.4)
+    si = ompl_support.make_space_information(
+        grid, lambda si: collision.FCLValidityChecker(si, world, robot), kind="se2")
+    path = ompl_support.array_to_path(si, _world_path(grid))
+    smoother = RK4Smoother(si, grid=grid, invalid_input="passthrough")
+    changed = smoother.smooth(path)
+    rep = smoother.last_report
+    assert rep.input_valid, "the test path should be valid for this footprint"
+    assert changed and rep.valid
+    # Independent: pose the footprint with FCL every 0.01 cells along the result.
+    out = ompl_support.path_to_array(path)
+    posed = world.robot(robot)
+    for a, b in zip(out[:-1], out[1:], strict=True):
+        dyaw = np.angle(np.exp(1j * (b[2] - a[2])))
+        n = int(np.ceil(max(np.linalg.norm(b[:2] - a[:2]), abs(dyaw)) / 0.01)) + 1
+        for t in np.linspace(0, 1, n):
+            xy = a[:2] + t * (b[:2] - a[:2])
+            assert not posed.collides(xy[0], xy[1], a[2] + t * dyaw)
+
+
+def test_rk4_stage_passthrough_and_bad_parameters():
+    grid = GridMap(np.zeros((10, 10), bool))
+    si = ompl_support.make_space_information(grid, kind="r2")
+    short = ompl_support.array_to_path(si, np.array([[1.5, 1.5], [4.5, 4.5]]))
+    smoother = RK4Smoother(si, grid=grid)
+    assert smoother.smooth(short) is False and short.getStateCount() == 2
+    with pytest.raises(TypeError, match="alhpa"):
+        RK4Smoother(si, grid=grid, alhpa=0.1)
+    with pytest.raises(ValueError, match="gamma"):
+        RK4Smoother(si, grid=grid, gamma=-1)
+
+
+def test_rk4_stage_in_a_polygon_world_uses_exact_2d_repulsion():
+    collision = pytest.importorskip("improved_astar.collision")
+    import shapely
+
+    world = collision.CollisionWorld.from_polygons(
+        [shapely.box(4.0, 0.0, 5.0, 6.0)], bounds=[[0.0, 0.0], [10.0, 8.0]])
+    grid = GridMap(np.zeros((8, 10), bool))
+    si = ompl_support.make_space_information(
+        grid, lambda si: collision.FCLValidityChecker(si, world, collision.Footprint.point()),
+        kind="r2")
+    pts = np.array([[2.0, 2.0], [3.5, 6.5], [5.5, 6.5], [7.0, 2.0]])
+    path = ompl_support.array_to_path(si, pts)
+    smoother = RK4Smoother(si, world=world, radius=0.5)
+    assert smoother.checker.grid is None  # world units, shapely distances
+    d, direction = smoother.checker.repulsion(np.array([[3.8, 3.0], [4.5, 6.3]]), 0.5)
+    np.testing.assert_allclose(d, [0.2, 0.3])
+    np.testing.assert_allclose(direction, [[-1.0, 0.0], [0.0, 1.0]])
+    assert smoother.smooth(path) and path.check()
+
+
+def test_simplify_path_pipeline():
+    grid = _maze()
+    si = ompl_support.make_space_information(grid, kind="r2")
+    path = ompl_support.array_to_path(si, _world_path(grid, "astar"))
+    stages = ["reduceVertices", "rk4", "smoothBSpline", "collapseCloseVertices",
+              "partialShortcutPath", "perturbPath", "rk4"]
+    report = simplify_path(path, si, stages, grid=grid)
+    assert [s.name for s in report.stages] == stages
+    assert all(s.time_s >= 0 for s in report.stages)
+    assert report.stages[0].changed  # a staircase A* path always loses vertices
+    assert len(report.rk4) == 2 and report.stages[1].changed == report.rk4[0].iterations > 0
+    assert report.stages[-1].states == path.getStateCount()
+    with pytest.raises(ValueError, match="valid stages") as err:
+        simplify_path(path, si, ["reduceVertices", "rk5"])
+    for name in STAGES:
+        assert name in str(err.value)
+
+
+def test_no_nanobind_leak_report_at_exit():
+    script = textwrap.dedent("""
+        import numpy as np
+        from improved_astar.maps import GridMap
+        from improved_astar.ompl_support import make_space_information, array_to_path
+        from improved_astar.smoothing import RK4Smoother, simplify_path
+        grid = GridMap(np.zeros((12, 12), bool))
+        si = make_space_information(grid, kind="se2")
+        path = array_to_path(si, np.array([[1.5, 1.5], [5.5, 2.5], [9.5, 9.5]]))
+        smoother = RK4Smoother(si, grid=grid)
+        smoother.smooth(path)
+        report = simplify_path(path, si, ["rk4", "smoothBSpline"], grid=grid)
+        print("ok")
+    """)
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          env={"PYTHONPATH": str(SRC)}, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "ok"
+    assert "leak" not in proc.stderr
