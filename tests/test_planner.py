@@ -19,8 +19,9 @@ S = ob.PlannerStatus
 
 def _random_grid(seed, shape=(30, 40), ratio=0.25, corners=True):
     occ = np.random.default_rng(seed).random(shape) < ratio
-    if corners:
-        occ[1, 1] = occ[shape[0] - 2, shape[1] - 2] = False
+    if corners:  # free 3 x 3 blocks around cells (1, 1) and (W - 2, H - 2)
+        occ[:3, :3] = False
+        occ[-3:, -3:] = False
     return GridMap(occ)
 
 
@@ -54,11 +55,8 @@ def test_same_cost_as_the_grid_core_exact_mode(seed, kind):
     planner = ImprovedAStar(si, k=2.0, turn_from_start_yaw=False)
     ss = _setup(si, planner, make_state(si, 1.5, 1.5), make_state(si, 38.5, 28.5))
     ref = plan(grid, (1, 1), (38, 28), method="improved", k=2.0, mode="exact")
-    status = ss.solve(10.0)
-    if not ref.found:
-        assert status != S.EXACT_SOLUTION
-        return
-    assert status == S.EXACT_SOLUTION
+    assert ref.found  # the seeds give solvable maps
+    assert ss.solve(10.0) == S.EXACT_SOLUTION
     assert planner.stats.lattice_cost == pytest.approx(ref.cost, rel=1e-12)
     assert planner.stats.lattice_length == pytest.approx(ref.length, rel=1e-12)
     path = ss.getSolutionPath()
@@ -124,10 +122,11 @@ def test_rectangle_goes_through_the_gap_aligned():
     assert path.check()
     arr = path_to_array(path)
     _fine_check(world, fp, arr)
-    in_gap = [p for p in arr if 9.0 <= p[0] <= 12.0]
-    assert in_gap
-    for p in in_gap:
-        assert abs(math.sin(p[2])) < 1e-9  # aligned with x while in or beside the gap
+    crossing = [(a, b) for a, b in zip(arr[:-1], arr[1:], strict=True)
+                if min(a[0], b[0]) <= 12.0 and max(a[0], b[0]) >= 9.0]
+    assert crossing
+    for a, b in crossing:  # no turning near the wall; aligned with x through the gap
+        assert abs(math.sin(a[2])) < 1e-9 and abs(math.sin(b[2])) < 1e-9
 
 
 def test_rectangle_too_wide_for_the_gap_gets_no_path():
@@ -202,7 +201,7 @@ def test_several_starts_goal_states_and_threshold():
     assert ss.solve(5.0) == S.EXACT_SOLUTION
     arr = path_to_array(ss.getSolutionPath())
     np.testing.assert_allclose(arr[0, :2], [1.5, 1.5])  # the pocket pair is the cheapest
-    np.testing.assert_allclose(arr[-1], [1.5, 2.5, math.pi / 2])
+    np.testing.assert_allclose(arr[-1], [1.5, 2.5, 0.0])  # up one cell, then turn to yaw 0
 
     # a goal region with a threshold ends within it, at a cell centre
     ss2 = _setup(si, ImprovedAStar(si), make_state(si, 8.5, 1.5),

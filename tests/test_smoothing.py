@@ -342,7 +342,7 @@ def test_simplify_path_pipeline():
     assert [s.name for s in report.stages] == stages
     assert all(s.time_s >= 0 for s in report.stages)
     assert report.stages[0].changed  # a staircase A* path always loses vertices
-    assert len(report.rk4) == 2 and report.stages[1].changed == report.rk4[0].iterations > 0
+    assert len(report.rk4) == 2 and report.stages[1].changed and report.rk4[0].iterations > 0
     assert report.stages[-1].states == path.getStateCount()
     with pytest.raises(ValueError, match="valid stages") as err:
         simplify_path(path, si, ["reduceVertices", "rk5"])

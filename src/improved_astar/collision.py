@@ -28,6 +28,7 @@ import shapely
 from ompl import base as ob
 from scipy import ndimage
 
+from .distance import DistanceField
 from .maps import GridMap
 from .ompl_support import space_bounds, space_kind
 
@@ -379,9 +380,12 @@ def free_layers(world_or_grid: CollisionWorld | GridMap, footprint: Footprint,
 
     The lattice cells are ``grid``'s (default: the world's own grid; a :class:`GridMap`
     argument is turned into ``CollisionWorld.from_grid``). FCL is asked only where the
-    answer is not already known from a Euclidean distance transform of the obstacle cells:
-    a cell whose centre is farther than the circumscribed radius from every obstacle cell is
-    free, one nearer than the inscribed radius (or inside an obstacle cell) is blocked.
+    answer is not already known from the distance of the cell centre to the obstacles: a
+    cell whose centre is farther than the circumscribed radius from every obstacle is free,
+    one nearer than the inscribed radius (or inside an obstacle cell) is blocked. For grid
+    worlds the distance is exact (:class:`~improved_astar.distance.DistanceField`), so a
+    circle robot needs FCL only at exact ties; for polygon worlds a Euclidean distance
+    transform of a conservative raster gives a lower bound (the free rule only).
 
     ``should_stop`` (e.g. an OMPL termination condition) is polled every 1000 FCL queries;
     when it returns True the computation stops and None is returned.
@@ -395,28 +399,35 @@ def free_layers(world_or_grid: CollisionWorld | GridMap, footprint: Footprint,
     if grid is None:
         raise ValueError("a polygon world needs grid= to define the lattice cells")
     exact_cells = world.grid is grid  # the obstacle cells *are* the world's obstacles
-    if exact_cells:
-        occ = grid.occupancy
-    else:  # conservative raster of the world: every cell an obstacle enters is blocked
-        occ = GridMap.from_polygons(world.polygons + [shapely.box(*b) for b in world.boxes],
-                                    grid.width, grid.height, resolution=grid.resolution,
-                                    origin=grid.origin).occupancy
-    walled = world.bounds is not None
-    padded = np.pad(occ, 1, constant_values=walled)
-    if padded.any():
-        centre_dist = ndimage.distance_transform_edt(~padded)[1:-1, 1:-1]
-    else:
-        centre_dist = np.full(occ.shape, np.inf)
     res = grid.resolution
-    # The nearest obstacle square is at least (d - sqrt(2)/2) and at most (d - 1/2) cells
-    # from a cell centre whose nearest obstacle cell centre is d cells away.
-    surely_free = (centre_dist - math.sqrt(0.5)) * res > footprint.circumscribed_radius
-    surely_blocked = np.zeros_like(surely_free)
+    walled = world.bounds is not None
+    eps = 1e-9 * max(res, 1.0)
     if exact_cells:
+        # Exact distance from each cell centre to the nearest obstacle square (and to the
+        # outside of the map when walled): both rules are then exact statements.
+        centres = np.stack(np.meshgrid(np.arange(grid.width) + 0.5,
+                                       np.arange(grid.height) + 0.5), axis=-1).reshape(-1, 2)
+        field = DistanceField.of(grid, border_is_obstacle=walled)
+        reach = footprint.circumscribed_radius / res + 1.0
+        clearance = field.distance(centres, max_distance=reach).reshape(grid.shape) * res
+        surely_free = clearance > footprint.circumscribed_radius + eps
         covers_centre = footprint.kind != "polygon" or footprint.inscribed_radius > 0
-        surely_blocked = (covers_centre & occ) | (
-            (centre_dist - 0.5) * res < footprint.inscribed_radius)
-        surely_blocked &= ~surely_free
+        surely_blocked = covers_centre & (
+            grid.occupancy | (clearance < footprint.inscribed_radius - eps))
+    else:
+        # A conservative raster of the world (every cell an obstacle enters is blocked) and
+        # its centre-to-centre distance transform: the nearest obstacle square is at least
+        # d - sqrt(2)/2 cells away when the nearest obstacle cell centre is d cells away.
+        occ = GridMap.from_polygons(world.polygons + [shapely.box(*b) for b in world.boxes],
+                                    grid.width, grid.height, resolution=res,
+                                    origin=grid.origin).occupancy
+        padded = np.pad(occ, 1, constant_values=walled)
+        if padded.any():
+            centre_dist = ndimage.distance_transform_edt(~padded)[1:-1, 1:-1]
+        else:
+            centre_dist = np.full(occ.shape, np.inf)
+        surely_free = (centre_dist - math.sqrt(0.5)) * res > footprint.circumscribed_radius
+        surely_blocked = np.zeros_like(surely_free)
     yaws = heading_yaws(headings) if not footprint.rotation_invariant else np.zeros(1)
     layers = np.repeat(surely_free[None], len(yaws), axis=0)
     band_y, band_x = np.nonzero(~surely_free & ~surely_blocked)

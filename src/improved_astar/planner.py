@@ -594,8 +594,12 @@ class ImprovedAStar(ob.Planner):
         goal_set = set() if self._goal_cells is None else {tuple(c) for c in
                                                             self._goal_cells.tolist()}
         index = np.empty(len(states), np.int64)
+        # PlannerData keys vertices by state address and does not copy them until
+        # decoupleFromPlanner(): keep every state alive until then.
+        alive = []
         for i, (x, y, h) in enumerate(states.tolist()):
             st = si.allocState()
+            alive.append(st)
             cx, cy = self._centre(self._grid, (x, y))
             self._set(st, cx, cy, float(self._yaws[h]) if h >= 0 else 0.0)
             vertex = ob.PlannerDataVertex(st)
@@ -608,6 +612,7 @@ class ImprovedAStar(ob.Planner):
         for i, p in enumerate(parents.tolist()):
             if 0 <= p < len(states):
                 data.addEdge(int(index[p]), int(index[i]))
+        data.decoupleFromPlanner()  # PlannerData now owns copies of the states
         return data
 
 

@@ -1,0 +1,300 @@
+"""Speed of the grid searches against pyastar2d (a C++ grid A*), measured in the same run.
+
+    .venv/bin/python benchmarks/bench_search.py [--quick] [--repeats N]
+
+Maps (built deterministically): random 20 % obstacles 1000 x 1000 and 2000 x 2000 (corner
+cells freed, corner-to-corner connectivity checked) and a 1001 x 1001 perfect maze; start and
+goal in opposite corners. For every map and repeat each method runs once on the same map, in
+turn; the table shows median wall time of the whole call (pyastar2d's Python wrapper and our
+``plan`` validation included) and the median over repeats of time / pyastar2d's time.
+
+``astar`` caches per-map data on the GridMap (the padded grid, and for JPS the jump tables):
+``astar (1st)`` times the first query on a fresh GridMap object (building that data included),
+``astar`` a repeat query on the same map.
+
+"opt?" compares the returned path length with the octile optimum under the no-corner-cutting
+rule (the MovingAI rule), computed independently by scipy's Dijkstra. pyastar2d charges a
+diagonal step like a straight one, so its paths are not octile-optimal; exact mode minimises
+length + turn penalties, paper mode minimises nothing exactly: their lengths are shown as
+excess over the optimum. Also printed: warm times on 20 x 20 maps and the first ``plan`` call
+in a fresh process whose numba cache is warm.
+
+Targets (issue 2): basic A* <= 1.0, paper mode <= 1.5, exact mode <= 10.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pyastar2d
+from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "src"))
+
+from improved_astar.maps import GridMap  # noqa: E402
+from improved_astar.search import plan  # noqa: E402
+
+TARGETS = {"astar": 1.0, "astar (1st)": 1.0, "paper k=2": 1.5, "exact k=2": 10.0}
+
+
+def log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+# -- maps --------------------------------------------------------------------------------------
+def random_map(size: int, seed: int, density: float = 0.2) -> np.ndarray:
+    """Occupancy (size, size), ``density`` obstacles, corners free and 4-connected (the
+    reachability of the no-corner-cutting rule); redrawn with the next seed otherwise."""
+    while True:
+        occ = np.random.default_rng(seed).random((size, size)) < density
+        occ[0, 0] = occ[-1, -1] = False
+        labels, _ = ndimage.label(~occ)  # 4-connectivity
+        if labels[0, 0] == labels[-1, -1]:
+            return occ
+        seed += 1000
+
+
+def perfect_maze(size: int, seed: int) -> np.ndarray:
+    """A perfect maze (one path between any two cells), randomised depth-first carving.
+    Rooms are the even (x, y); ``size`` must be odd, so (0, 0) and (size-1, size-1) are rooms."""
+    n = (size + 1) // 2
+    rng = np.random.default_rng(seed)
+    occ = np.ones((size, size), bool)
+    seen = np.zeros((n, n), bool)
+    stack = [(0, 0)]
+    seen[0, 0] = True
+    occ[0, 0] = False
+    steps = ((1, 0), (-1, 0), (0, 1), (0, -1))
+    while stack:
+        x, y = stack[-1]
+        options = [(dx, dy) for dx, dy in steps
+                   if 0 <= x + dx < n and 0 <= y + dy < n and not seen[y + dy, x + dx]]
+        if not options:
+            stack.pop()
+            continue
+        dx, dy = options[rng.integers(len(options))]
+        seen[y + dy, x + dx] = True
+        occ[2 * y + dy, 2 * x + dx] = False
+        occ[2 * (y + dy), 2 * (x + dx)] = False
+        stack.append((x + dx, y + dy))
+    return occ
+
+
+def octile_optimum(occ: np.ndarray, start, goal) -> float:
+    """Shortest 8-connected path length, no corner cutting, by scipy Dijkstra (independent
+    of the library)."""
+    h, w = occ.shape
+    free = ~occ
+    idx = np.arange(h * w).reshape(h, w)
+    rows, cols, vals = [], [], []
+    for dx, dy in ((1, 0), (0, 1), (1, 1), (1, -1)):
+        ys = slice(max(0, -dy), h - max(0, dy))
+        xs = slice(0, w - dx)
+        yt = slice(max(0, dy), h - max(0, -dy))
+        xt = slice(dx, w)
+        ok = free[ys, xs] & free[yt, xt]
+        if dx and dy:  # both side cells free
+            ok &= free[ys, xt] & free[yt, xs]
+        rows.append(idx[ys, xs][ok])
+        cols.append(idx[yt, xt][ok])
+        vals.append(np.full(ok.sum(), math.hypot(dx, dy)))
+    r, c, v = (np.concatenate(a) for a in (rows, cols, vals))
+    graph = coo_matrix((v, (r, c)), shape=(h * w, h * w)).tocsr()
+    s = start[1] * w + start[0]
+    d = dijkstra(graph, directed=False, indices=s)
+    return float(d[goal[1] * w + goal[0]])
+
+
+# -- methods ------------------------------------------------------------------------------------
+def run_pyastar(occ, start, goal, _grid):
+    weights = np.where(occ, np.inf, 1.0).astype(np.float32)
+    t0 = time.perf_counter()
+    path = pyastar2d.astar_path(weights, (start[1], start[0]), (goal[1], goal[0]),
+                                allow_diagonal=True)
+    t = time.perf_counter() - t0
+    length = float(np.linalg.norm(np.diff(path.astype(float), axis=0), axis=1).sum())
+    return t, length, None, None
+
+
+def ours(**kwargs):
+    def run(_occ, start, goal, grid):
+        t0 = time.perf_counter()
+        r = plan(grid, start, goal, **kwargs)
+        t = time.perf_counter() - t0
+        assert r.found
+        return t, r.length, r.expansions, r.cost
+    return run
+
+
+def run_first_astar(occ, start, goal, _grid):
+    return ours(method="astar")(occ, start, goal, GridMap(occ))
+
+
+METHODS = {
+    "pyastar2d": run_pyastar,
+    "astar (1st)": run_first_astar,
+    "astar": ours(method="astar"),
+    "paper k=2": ours(method="improved", mode="paper", k=2.0),
+    "exact k=2": ours(method="improved", mode="exact", k=2.0),
+    "theta*": ours(method="theta*"),
+}
+
+
+def bench_map(name, occ, start, goal, repeats, methods):
+    log(f"[{name}] octile optimum (scipy Dijkstra) ...")
+    opt = octile_optimum(occ, start, goal)
+    grid = GridMap(occ, name=name)
+    plan(grid, start, goal, method="astar")  # warm the per-map cache for the repeat rows
+    times = {m: [] for m in methods}
+    ratios = {m: [] for m in methods}
+    info = {}
+    for rep in range(repeats):
+        log(f"[{name}] repeat {rep + 1}/{repeats}")
+        base = None
+        for m in methods:
+            t, length, exp, cost = METHODS[m](occ, start, goal, grid)
+            times[m].append(t)
+            if m == "pyastar2d":
+                base = t
+            ratios[m].append(t / base)
+            info[m] = (length, exp, cost)
+    rows = []
+    for m in methods:
+        length, exp, cost = info[m]
+        if m == "theta*":
+            opt_s = f"any-angle ({length / opt - 1:+.2%})"
+        elif abs(length - opt) < 1e-6:
+            opt_s = "yes"
+        else:
+            opt_s = f"no ({length / opt - 1:+.2%})"
+        if m == "exact k=2":
+            opt_s += f", J={cost:.2f}"
+        target = TARGETS.get(m)
+        ratio = statistics.median(ratios[m])
+        ok = "" if target is None else ("  ok" if ratio <= target else f"  MISS (<= {target})")
+        rows.append((name, m, statistics.median(times[m]) * 1e3, ratio, exp, length, opt_s, ok))
+    return rows, opt
+
+
+def print_table(rows):
+    print(f"{'map':<14} {'method':<12} {'median ms':>10} {'ratio':>7} {'expansions':>11} "
+          f"{'length':>9}  opt? / target")
+    for name, m, ms, ratio, exp, length, opt_s, ok in rows:
+        exp_s = "-" if exp is None else f"{exp:,}"
+        print(f"{name:<14} {m:<12} {ms:>10.2f} {ratio:>7.2f} {exp_s:>11} {length:>9.2f}  "
+              f"{opt_s}{ok}")
+
+
+# -- small maps and the fresh process ----------------------------------------------------------------
+SMALL_METHODS = {
+    "astar": dict(method="astar"),
+    "paper k=2": dict(method="improved", mode="paper", k=2.0),
+    "exact k=2": dict(method="improved", mode="exact", k=2.0),
+    "theta*": dict(method="theta*"),
+}
+
+
+def small_maps():
+    maps = []
+    for p in sorted((REPO / "examples" / "maps").glob("*.map")):
+        from improved_astar.maps import load_map
+        g = load_map(p)
+        free = np.argwhere(g.free)  # (y, x)
+        start = (int(free[0, 1]), int(free[0, 0]))
+        goal = (int(free[-1, 1]), int(free[-1, 0]))
+        maps.append((p.stem, g, start, goal))
+    if not maps:
+        occ = random_map(20, 7)
+        maps.append(("random20 20x20", GridMap(occ), (0, 0), (19, 19)))
+    return maps
+
+
+def bench_small(repeats):
+    lines = []
+    for name, g, start, goal in small_maps():
+        for m, kw in SMALL_METHODS.items():
+            plan(g, start, goal, **kw)
+            ts = []
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                plan(g, start, goal, **kw)
+                ts.append(time.perf_counter() - t0)
+            lines.append(f"  {name:<22} {m:<10} {statistics.median(ts) * 1e6:8.1f} us")
+    return lines
+
+
+FRESH = r"""
+import json, sys, time
+t0 = time.perf_counter()
+import numpy as np
+from improved_astar.maps import GridMap
+from improved_astar.search import plan
+t1 = time.perf_counter()
+occ = np.zeros((20, 20), bool); occ[5:15, 10] = True
+g = GridMap(occ)
+out = {"import_s": t1 - t0}
+for name, kw in json.loads(sys.argv[1]).items():
+    t = time.perf_counter()
+    plan(g, (0, 0), (19, 19), **kw)
+    out[name] = time.perf_counter() - t
+print(json.dumps(out))
+"""
+
+
+def bench_fresh():
+    cmd = [sys.executable, "-c", FRESH, json.dumps(SMALL_METHODS)]
+    env_path = str(REPO / "src")
+    import os
+    env = dict(os.environ, PYTHONPATH=env_path)
+    subprocess.run(cmd, check=True, capture_output=True, env=env)  # warm the numba cache
+    out = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True,
+                                    env=env).stdout)
+    lines = [f"  import improved_astar.search: {out.pop('import_s') * 1e3:.0f} ms"]
+    lines += [f"  first plan() {m:<10} {t * 1e3:8.1f} ms" for m, t in out.items()]
+    return lines
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="1000 x 1000 and maze only, 1 repeat")
+    ap.add_argument("--repeats", type=int, default=None)
+    ap.add_argument("--methods", default=",".join(METHODS),
+                    help="comma-separated subset of: " + ", ".join(METHODS))
+    args = ap.parse_args()
+    repeats = args.repeats or (1 if args.quick else 3)
+    methods = [m for m in METHODS if m in args.methods.split(",")]
+    if "pyastar2d" not in methods:
+        methods.insert(0, "pyastar2d")
+    log("building maps ...")
+    maps = [("random 1000", random_map(1000, 1)), ("maze 1001", perfect_maze(1001, 1))]
+    if not args.quick:
+        maps.insert(1, ("random 2000", random_map(2000, 2)))
+    rows = []
+    for name, occ in maps:
+        h, w = occ.shape
+        r, _ = bench_map(name, occ, (0, 0), (w - 1, h - 1), repeats, methods)
+        rows += r
+    print(f"grid search, start/goal in opposite corners, medians of {repeats} "
+          f"(ratio = time / pyastar2d time, same map, same repeat)")
+    print_table(rows)
+    print("pyastar2d charges a diagonal step 1 (like a straight one): its paths are not "
+          "octile-optimal.")
+    print("\nwarm, 20 x 20 (median of 200):")
+    print("\n".join(bench_small(200)))
+    print("\nfresh process, warm numba cache:")
+    print("\n".join(bench_fresh()))
+
+
+if __name__ == "__main__":
+    main()

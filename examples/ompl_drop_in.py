@@ -1,0 +1,149 @@
+#!/usr/bin/env python
+"""ImprovedAStar as a drop-in OMPL planner, in the style of OMPL's Python demos.
+
+The same SE2 problem (a 1.2 m x 0.7 m rectangular robot in a 30 m x 20 m warehouse with
+narrow doorways, python-fcl collision checking) is solved with RRT*, PRM and ImprovedAStar
+through ``og.SimpleSetup``; each solution is then simplified by OMPL's path simplifier.
+Prints a comparison table and draws one figure.
+
+    python examples/ompl_drop_in.py --time 2 --plot out/ompl_drop_in.png
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+import shapely
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+from improved_astar import (
+    CollisionWorld,
+    FCLValidityChecker,
+    Footprint,
+    GridMap,
+    ImprovedAStar,
+    make_space_information,
+    path_to_array,
+)
+from improved_astar.ompl_support import make_state
+
+
+def make_problem():
+    """A warehouse map (0.25 m cells), its FCL world and a rectangular robot footprint."""
+    walls = [
+        shapely.box(9.5, 0.0, 10.0, 8.0), shapely.box(9.5, 9.5, 10.0, 20.0),  # door at y 8-9.5
+        shapely.box(19.5, 0.0, 20.0, 12.5), shapely.box(19.5, 14.0, 20.0, 20.0),
+        shapely.box(3.0, 13.0, 7.0, 15.0), shapely.box(13.0, 3.0, 16.0, 6.0),  # shelves
+        shapely.box(13.0, 12.0, 16.0, 17.0), shapely.box(23.0, 4.0, 27.0, 8.0),
+    ]
+    grid = GridMap.from_polygons(walls, 120, 80, resolution=0.25, name="warehouse")
+    world = CollisionWorld.from_grid(grid)
+    footprint = Footprint.rectangle(1.2, 0.7)
+    return grid, world, footprint
+
+
+def plan(si, planner, start, goal, solve_time: float, simplify_time: float) -> dict:
+    """Solve with one planner, simplify, and measure what the comparison prints."""
+    ss = og.SimpleSetup(si)
+    ss.setStartAndGoalStates(start, goal, 0.5)
+    ss.setPlanner(planner)
+    t0 = time.perf_counter()
+    status = ss.solve(solve_time)
+    solve_s = time.perf_counter() - t0
+    row = {"planner": planner.getName(), "status": status.asString(), "time": solve_s}
+    if not ss.haveExactSolutionPath():
+        return row
+    raw = og.PathGeometric(ss.getSolutionPath())
+    simplified = og.PathGeometric(raw)
+    simplifier = og.PathSimplifier(si)
+    t0 = time.perf_counter()
+    simplifier.simplify(simplified, simplify_time)
+    row.update(
+        simplify_time=time.perf_counter() - t0,
+        raw_length=raw.length(),
+        length=simplified.length(),
+        xy_length=float(np.sum(np.hypot(*np.diff(path_to_array(simplified)[:, :2], axis=0).T))),
+        states=simplified.getStateCount(),
+        clearance=simplified.clearance(),
+        valid=simplified.check(),
+        path=path_to_array(simplified),
+    )
+    return row
+
+
+def draw(grid, footprint, rows, filename: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(9, 6.2))
+    extent = (grid.origin[0], grid.origin[0] + grid.width * grid.resolution,
+              grid.origin[1], grid.origin[1] + grid.height * grid.resolution)
+    ax.imshow(grid.occupancy, origin="lower", extent=extent, cmap="Greys", vmin=0, vmax=1.5)
+    colours = {"RRTstar": "tab:orange", "PRM": "tab:green"}
+    for row in rows:
+        if "path" not in row:
+            continue
+        p = row["path"]
+        colour = colours.get(row["planner"], "tab:blue")
+        ax.plot(p[:, 0], p[:, 1], "-", color=colour, lw=2,
+                label=f"{row['planner']}: {row['xy_length']:.1f} m")
+        if row["planner"].startswith("ImprovedAStar"):
+            for x, y, yaw in p:
+                outline = np.asarray(footprint.shape_at(x, y, yaw).exterior.coords)
+                ax.plot(outline[:, 0], outline[:, 1], color=colour, lw=0.8, alpha=0.7)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("Same SE2 problem, simplified solutions")
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_aspect("equal")
+    filename.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(filename, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--time", type=float, default=2.0, help="solve time per planner [s]")
+    parser.add_argument("--simplify-time", type=float, default=0.5, help="simplifier time [s]")
+    parser.add_argument("--plot", type=Path, default=Path("out/ompl_drop_in.png"))
+    parser.add_argument("--seed", type=int, default=1, help="OMPL random seed (> 0)")
+    args = parser.parse_args(argv)
+
+    ou.setLogLevel(ou.LOG_WARN)
+    ou.RNG.setSeed(args.seed)
+    grid, world, footprint = make_problem()
+    si = make_space_information(grid, lambda si: FCLValidityChecker(si, world, footprint))
+    start = make_state(si, 2.0, 3.0, 0.0)
+    goal = make_state(si, 28.0, 17.0, np.pi / 2)
+
+    rrtstar = og.RRTstar(si)
+    rrtstar.setRange(2.0)  # metres; the default (1/5 of the extent) wastes time on rewiring
+    rows = []
+    for planner in (rrtstar, og.PRM(si), ImprovedAStar(si, k=2.0)):
+        rows.append(plan(si, planner, start, goal, args.time, args.simplify_time))
+
+    print(f"{'planner':<34}{'status':<16}{'time s':>8}{'raw len':>9}{'len':>8}{'xy m':>7}"
+          f"{'states':>7}{'clear m':>8}  valid")
+    for r in rows:
+        if "path" not in r:
+            print(f"{r['planner']:<34}{r['status']:<16}{r['time']:>8.3f}")
+            continue
+        print(f"{r['planner']:<34}{r['status']:<16}{r['time']:>8.3f}{r['raw_length']:>9.2f}"
+              f"{r['length']:>8.2f}{r['xy_length']:>7.2f}{r['states']:>7d}"
+              f"{r['clearance']:>8.3f}  {r['valid']}")
+    print("len: OMPL's SE2 path length (translation + 0.5 x rotation); xy m: translation only;"
+          " clear m: mean FCL clearance of the path's states")
+    draw(grid, footprint, rows, args.plot)
+    print(f"figure: {args.plot}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,178 @@
+"""The ``improved-astar`` console script.
+
+Subcommands: ``plan`` (one problem on a map file), ``demo`` (the paper's four maps, basic vs
+improved A*). Errors print one line to stderr and exit with status 2; no tracebacks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from .maps import GridMap, MapFormatError, load_map
+from .metrics import path_metrics
+from .scenarios import load_scenarios
+from .search import PlanningError, PlanResult, plan
+
+PROG = "improved-astar"
+_METHOD_CHOICES = ("astar", "improved", "theta*")
+_REPO_MAPS = Path(__file__).resolve().parents[2] / "examples" / "maps"
+
+
+class CLIError(Exception):
+    """An error worth one line to the user."""
+
+
+def _label(method: str, mode: str, k: float) -> str:
+    if method == "improved":
+        return f"improved ({mode}, k={k:g})"
+    return {"astar": "basic A*", "theta*": "Theta*"}[method]
+
+
+def _run_methods(grid: GridMap, start, goal, args) -> list[tuple[str, PlanResult]]:
+    out = []
+    for method in args.method:
+        r = plan(grid, start, goal, method=method, k=args.k, mode=args.mode,
+                 diagonal=args.diagonal, heuristic=args.heuristic)
+        out.append((_label(method, args.mode, args.k), r))
+    return out
+
+
+_COLUMNS = [("length", "length", "{:.2f}"), ("nodes", "nodes", "{:d}"),
+            ("key_waypoints", "key pts", "{:d}"), ("inflection_points", "inflect", "{:d}"),
+            ("total_turning_deg", "turn[deg]", "{:.0f}"),
+            ("max_curvature", "max curv", "{:.2f}"), ("min_clearance", "clearance", "{:.2f}"),
+            ("smoothness", "smooth", "{:.3f}")]
+
+
+def format_table(rows: Sequence[tuple[str, dict]], extra: Sequence[tuple[str, str, str]] = ()
+                 ) -> str:
+    """Plain-text table: one row per (label, metrics dict)."""
+    cols = list(_COLUMNS) + list(extra)
+    width = max([len("path")] + [len(label) for label, _ in rows])
+    head = f"{'path':<{width}}  " + "  ".join(f"{title:>9}" for _, title, _ in cols)
+    lines = [head, "-" * len(head)]
+    for label, m in rows:
+        cells = []
+        for key, _, fmt in cols:
+            v = m.get(key)
+            if v is None or (isinstance(v, float) and math.isnan(v)):
+                cells.append(f"{'-':>9}")
+            else:
+                cells.append(f"{fmt.format(v):>9}")
+        lines.append(f"{label:<{width}}  " + "  ".join(cells))
+    return "\n".join(lines)
+
+
+def _result_metrics(grid: GridMap, r: PlanResult) -> dict:
+    if not r.found:
+        return {"found": False, "expansions": r.expansions, "time_ms": 1e3 * r.time_s}
+    m = path_metrics(r.path, grid)
+    m.update(found=True, cost=r.cost, expansions=r.expansions, time_ms=1e3 * r.time_s)
+    return m
+
+
+_TIMING = [("expansions", "expanded", "{:d}"), ("time_ms", "time[ms]", "{:.2f}")]
+
+
+def cmd_plan(args) -> int:
+    grid = load_map(args.map)
+    start, goal = tuple(args.start), tuple(args.goal)
+    results = _run_methods(grid, start, goal, args)
+    rows = [(label, _result_metrics(grid, r)) for label, r in results]
+    if args.json:
+        payload = {"map": str(args.map), "start": start, "goal": goal, "results": [
+            {"label": label, "method": r.method, "mode": r.mode, "k": r.k, **m,
+             "cells": r.cells.tolist()} for (label, r), (_, m) in zip(results, rows)]}
+        print(json.dumps(payload, indent=2, default=float))
+    else:
+        print(f"{grid.name}: {grid.width} x {grid.height}, start {start}, goal {goal}")
+        print(format_table(rows, _TIMING))
+        for label, r in results:
+            if not r.found:
+                print(f"{label}: no path from {start} to {goal}")
+    if args.plot:
+        from .plotting import plot_paths, save_figure
+
+        paths = {label: r.path for label, r in results if r.found}
+        fig = plot_paths(grid, paths, start=start, goal=goal, title=grid.name)
+        out = save_figure(fig, args.plot)
+        if not args.json:
+            print(f"figure: {out}")
+    return 0 if all(r.found for _, r in results) else 1
+
+
+def cmd_demo(args) -> int:
+    maps_dir = Path(args.maps)
+    scen = maps_dir / "paper.scen"
+    if not scen.is_file():
+        raise CLIError(f"no paper.scen in {maps_dir} (pass --maps DIR)")
+    out_dir = Path(args.out)
+    from .plotting import plot_paths, save_figure
+
+    for sc in load_scenarios(scen):
+        grid = load_map(maps_dir / sc.map_name)
+        basic = plan(grid, sc.start, sc.goal, method="astar", heuristic="euclidean")
+        improved = plan(grid, sc.start, sc.goal, method="improved", k=args.k, mode="exact")
+        rows = [("basic A*", _result_metrics(grid, basic)),
+                (f"improved A* (k={args.k:g})", _result_metrics(grid, improved))]
+        print(f"\n{grid.name}: {grid.width} x {grid.height}, {grid.obstacle_ratio:.0%} "
+              f"obstacles, start {sc.start}, goal {sc.goal}")
+        print(format_table(rows, _TIMING))
+        fig = plot_paths(grid, {label: r.path for (label, _), r in zip(rows, (basic, improved))},
+                         start=sc.start, goal=sc.goal, title=grid.name)
+        print(f"figure: {save_figure(fig, out_dir / f'{grid.name}.png')}")
+    return 0
+
+
+def _add_search_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--method", nargs="+", choices=_METHOD_CHOICES, default=["improved"],
+                   help="one or more methods; several are overlaid in --plot (default improved)")
+    p.add_argument("--k", type=float, default=2.0, help="angle penalty scale (default 2)")
+    p.add_argument("--mode", choices=("exact", "paper"), default="exact",
+                   help="improved A*: exact (heading lattice) or paper (eq. 3-5 literally)")
+    p.add_argument("--diagonal", choices=("no-corner-cutting", "corner-cutting"),
+                   default="no-corner-cutting")
+    p.add_argument("--heuristic", choices=("octile", "euclidean"), default="octile")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("plan", help="plan on a map file and print the path metrics")
+    p.add_argument("map", type=Path, help=".map (MovingAI), .yaml (ROS), .png/.pgm or .npy")
+    p.add_argument("--start", nargs=2, type=int, required=True, metavar=("X", "Y"))
+    p.add_argument("--goal", nargs=2, type=int, required=True, metavar=("X", "Y"))
+    _add_search_options(p)
+    p.add_argument("--plot", type=Path, metavar="OUT.png", help="draw map, start, goal, paths")
+    p.add_argument("--json", action="store_true", help="print results as JSON")
+    p.set_defaults(func=cmd_plan)
+
+    d = sub.add_parser("demo", help="the paper's four maps: basic vs improved A*, with figures")
+    d.add_argument("--maps", default=str(_REPO_MAPS), help="folder with paper.scen and maps")
+    d.add_argument("--out", default="out/demo", help="folder for the figures (default out/demo)")
+    d.add_argument("--k", type=float, default=2.0)
+    d.set_defaults(func=cmd_demo)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (CLIError, PlanningError, MapFormatError, FileNotFoundError, ValueError) as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

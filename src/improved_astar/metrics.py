@@ -1,0 +1,189 @@
+"""Path metrics: the columns of every table the project prints.
+
+All functions take a path as an ``(N, 2)`` float array of points in map coordinates (1 unit =
+1 cell; multiply lengths by ``grid.resolution`` for metres) and treat it as the polyline
+through those points. Consecutive duplicate points are ignored everywhere.
+
+Definitions
+-----------
+length
+    Sum of segment lengths (map units).
+nodes
+    Number of points N of the path as given (for a grid path: its cells).
+key waypoints
+    The path with every point dropped that lies on the straight line through its neighbours
+    (collinear steps merged) and with duplicates removed; start and goal always kept.
+inflection points
+    Interior key waypoints: the places where the direction of motion changes by more than
+    ``angle_tol`` (the paper's "inflection points" of a grid path).
+turning angles
+    At each interior vertex, the absolute angle between the incoming and the outgoing
+    segment, in radians in ``[0, pi]``; total and maximum turning are their sum and maximum.
+curvature
+    Discrete curvature at a vertex: its turning angle divided by the mean length of its two
+    segments (1/map units). For a polyline this depends on the sampling (a sharp corner has
+    curvature turn/segment); compare paths sampled alike.
+clearance
+    Distance (map units) from the path, as a continuous curve, to the nearest obstacle
+    square (see :mod:`improved_astar.distance`). The map border does not count: paths that
+    start in a corner cell would otherwise all score 0.5.
+smoothness
+    Total turning divided by length (radians per map unit): the mean absolute curvature. It
+    is zero for a straight line, does not change when collinear points are inserted or a
+    segment is subdivided, so unlike OMPL's ``PathGeometric.smoothness()`` it does not grow
+    with the number of waypoints. Lower is smoother.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .maps import GridMap
+
+__all__ = [
+    "curvatures",
+    "inflection_points",
+    "key_waypoints",
+    "max_curvature",
+    "max_turning",
+    "min_clearance",
+    "path_length",
+    "path_metrics",
+    "smoothness",
+    "total_turning",
+    "turning_angles",
+]
+
+_ANGLE_TOL = 1e-9  # radians: below this a vertex counts as straight (float round-off only)
+
+
+def _points(path) -> np.ndarray:
+    p = np.asarray(path, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ValueError(f"a path must be an (N, 2) array, got shape {p.shape}")
+    if not np.all(np.isfinite(p)):
+        raise ValueError("path contains NaN or infinite coordinates")
+    if len(p) > 1:
+        keep = np.ones(len(p), bool)
+        keep[1:] = np.any(np.diff(p, axis=0) != 0, axis=1)
+        p = p[keep]
+    return p
+
+
+def path_length(path) -> float:
+    """Sum of segment lengths, map units."""
+    p = _points(path)
+    return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) if len(p) > 1 else 0.0
+
+
+def turning_angles(path) -> np.ndarray:
+    """``(max(N - 2, 0),)`` absolute turning angle at each interior vertex, radians."""
+    p = _points(path)
+    if len(p) < 3:
+        return np.zeros(0)
+    d = np.diff(p, axis=0)
+    a, b = d[:-1], d[1:]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = np.einsum("ij,ij->i", a, b)
+    return np.abs(np.arctan2(cross, dot))
+
+
+def key_waypoints(path, angle_tol: float = _ANGLE_TOL) -> np.ndarray:
+    """``(M, 2)``: start, every vertex turning by more than ``angle_tol`` radians, goal."""
+    p = _points(path)
+    if len(p) < 3:
+        return p.copy()
+    turns = turning_angles(p)
+    keep = np.concatenate([[True], turns > angle_tol, [True]])
+    return p[keep]
+
+
+def inflection_points(path, angle_tol: float = _ANGLE_TOL) -> int:
+    """Number of direction changes: vertices turning by more than ``angle_tol`` radians."""
+    return int(np.count_nonzero(turning_angles(path) > angle_tol))
+
+
+def total_turning(path) -> float:
+    """Sum of turning angles, radians."""
+    return float(turning_angles(path).sum())
+
+
+def max_turning(path) -> float:
+    """Largest turning angle, radians (0 for fewer than three distinct points)."""
+    t = turning_angles(path)
+    return float(t.max()) if len(t) else 0.0
+
+
+def curvatures(path) -> np.ndarray:
+    """Discrete curvature at each interior vertex, 1/map units (see module docstring)."""
+    p = _points(path)
+    if len(p) < 3:
+        return np.zeros(0)
+    seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
+    return turning_angles(p) / (0.5 * (seg[:-1] + seg[1:]))
+
+
+def max_curvature(path) -> float:
+    """Largest discrete curvature, 1/map units."""
+    c = curvatures(path)
+    return float(c.max()) if len(c) else 0.0
+
+
+def smoothness(path) -> float:
+    """Total turning / length, radians per map unit (0 for a straight line)."""
+    length = path_length(path)
+    return total_turning(path) / length if length > 0 else 0.0
+
+
+def min_clearance(path, grid: GridMap, *, spacing: float = 0.01) -> float:
+    """Smallest distance from the polyline to an obstacle square (inf on an empty map).
+
+    The polyline is sampled every ``spacing`` map units (vertices always included); since
+    distance is 1-Lipschitz, the result exceeds the exact minimum by at most
+    ``spacing / 2``. 0 when the path touches or enters an obstacle.
+    """
+    from .distance import DistanceField
+
+    p = _points(path)
+    if spacing <= 0 or not math.isfinite(spacing):
+        raise ValueError(f"spacing must be a positive number, got {spacing}")
+    samples = resample(p, spacing)
+    return float(DistanceField.of(grid, border_is_obstacle=False).distance(samples).min())
+
+
+def resample(path, spacing: float) -> np.ndarray:
+    """Points along the polyline at most ``spacing`` apart, every vertex included."""
+    p = _points(path)
+    if len(p) < 2:
+        return p.copy()
+    pieces = [p[:1]]
+    for a, b in zip(p[:-1], p[1:]):
+        n = max(int(math.ceil(np.linalg.norm(b - a) / spacing)), 1)
+        t = np.arange(1, n + 1)[:, None] / n
+        pieces.append(a + t * (b - a))
+    return np.concatenate(pieces)
+
+
+def path_metrics(path, grid: GridMap | None = None) -> dict[str, float]:
+    """Every metric above in one dict (clearance only when ``grid`` is given).
+
+    Keys: ``length``, ``nodes``, ``key_waypoints``, ``inflection_points``,
+    ``total_turning_deg``, ``max_turning_deg``, ``max_curvature``, ``smoothness``,
+    ``min_clearance``.
+    """
+    raw = np.asarray(path, dtype=float)
+    out: dict[str, float] = {
+        "length": path_length(raw),
+        "nodes": int(len(raw)),
+        "key_waypoints": int(len(key_waypoints(raw))),
+        "inflection_points": inflection_points(raw),
+        "total_turning_deg": math.degrees(total_turning(raw)),
+        "max_turning_deg": math.degrees(max_turning(raw)),
+        "max_curvature": max_curvature(raw),
+        "smoothness": smoothness(raw),
+    }
+    if grid is not None:
+        out["min_clearance"] = min_clearance(raw, grid) if len(raw) else math.nan
+    return out

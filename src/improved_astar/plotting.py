@@ -1,0 +1,83 @@
+"""Figures: a map with its start, goal and any number of paths, drawn in world coordinates
+(x right, y up, so map row 0 is at the bottom, as in map_server)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from .maps import GridMap
+
+__all__ = ["plot_paths", "save_figure"]
+
+# basic A* blue and improved red as in the paper's figures 4-6; then a qualitative cycle
+_COLOURS = ["tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown",
+            "tab:pink", "tab:olive", "tab:cyan", "tab:gray"]
+
+
+def plot_paths(grid: GridMap, paths: Mapping[str, np.ndarray], *, start=None, goal=None,
+               title: str | None = None, ax=None, styles: Mapping[str, dict] | None = None):
+    """Draw ``grid`` (obstacles black) and each labelled ``(N, 2)`` path in map coordinates.
+
+    ``start`` and ``goal`` are cells ``(x, y)`` (green circle, purple cross, as in the
+    paper). ``styles`` may give matplotlib line keywords per label. Returns the Figure.
+    """
+    import matplotlib
+
+    if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline"):
+        matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        side = 6.0
+        aspect = grid.height / grid.width
+        fig, ax = plt.subplots(figsize=(side, max(side * aspect, 2.5)))
+    else:
+        fig = ax.figure
+    ox, oy = grid.origin
+    r = grid.resolution
+    extent = (ox, ox + grid.width * r, oy, oy + grid.height * r)
+    ax.imshow(grid.occupancy, origin="lower", extent=extent, cmap="gray_r", vmin=0, vmax=1,
+              interpolation="nearest")
+    if max(grid.width, grid.height) <= 60:  # draw the cell grid on small maps, as the paper does
+        ax.set_xticks(np.arange(extent[0], extent[1] + 1e-9, r), minor=True)
+        ax.set_yticks(np.arange(extent[2], extent[3] + 1e-9, r), minor=True)
+        ax.grid(which="minor", color="0.8", linewidth=0.5)
+    for i, (label, path) in enumerate(paths.items()):
+        p = np.asarray(path, dtype=float)
+        if len(p) == 0:
+            continue
+        w = grid.to_world(p)
+        style = {"color": _COLOURS[i % len(_COLOURS)], "linewidth": 1.8}
+        style.update((styles or {}).get(label, {}))
+        ax.plot(w[:, 0], w[:, 1], label=label, **style)
+    if start is not None:
+        s = grid.to_world(np.asarray(start, float) + 0.5)
+        ax.plot(*s, "o", color="green", markersize=9, label="start", zorder=5)
+    if goal is not None:
+        g = grid.to_world(np.asarray(goal, float) + 0.5)
+        ax.plot(*g, "x", color="purple", markersize=10, markeredgewidth=2.5, label="goal",
+                zorder=5)
+    ax.set_xlim(extent[0], extent[1])
+    ax.set_ylim(extent[2], extent[3])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    if title:
+        ax.set_title(title)
+    if paths:
+        ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
+    return fig
+
+
+def save_figure(fig, path: str | Path) -> Path:
+    """Save and close ``fig`` (creating the folder); returns the path written."""
+    import matplotlib.pyplot as plt
+
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return out
