@@ -58,7 +58,7 @@ def test_distance_matches_brute_force(seed, border):
         np.testing.assert_allclose(field.distance(nearest[ok]), 0.0, atol=1e-12)
 
 
-@pytest.mark.parametrize("cutoff", [0.3, 1.5, 4.0])
+@pytest.mark.parametrize("cutoff", [0.3, 0.5, 0.999, 1.5, 4.0])
 @pytest.mark.parametrize("border", [True, False])
 def test_max_distance_cuts_off_but_stays_exact_below(border, cutoff):
     rng = np.random.default_rng(7)

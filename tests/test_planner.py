@@ -283,3 +283,44 @@ def test_benchmark_beside_ompl_planners_and_log_loads(tmp_path, monkeypatch):
     ours = [r for r in rows if r[0].startswith("geometric_ImprovedAStar")]
     assert len(ours) == 2
     assert all(solved == 1 and clearance > 0 for _, solved, clearance in ours)
+
+
+def test_generic_goal_region_from_python():
+    class Disc(ob.GoalRegion):
+        def __init__(self, si):
+            super().__init__(si)
+            self.setThreshold(1.0)
+
+        def distanceGoal(self, state):
+            return math.hypot(state.getX() - 15.0, state.getY() - 12.0)
+
+    grid = GridMap(np.zeros((20, 20), bool))
+    si = make_space_information(grid)
+    ss = og.SimpleSetup(si)
+    ss.setStartState(make_state(si, 2.5, 2.5))
+    ss.setGoal(Disc(si))
+    ss.setPlanner(ImprovedAStar(si))
+    assert ss.solve(5.0) == S.EXACT_SOLUTION
+    last = path_to_array(ss.getSolutionPath())[-1]
+    assert math.hypot(last[0] - 15.0, last[1] - 12.0) <= 1.0
+    # the nearest disc cell centre from the start's side of the disc
+    np.testing.assert_allclose(last[:2], [14.5, 11.5])
+
+
+def test_example_runs_and_exits_cleanly(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    figure = tmp_path / "drop_in.png"
+    done = subprocess.run(
+        [sys.executable, str(root / "examples" / "ompl_drop_in.py"), "--time", "0.5",
+         "--simplify-time", "0.1", "--plot", str(figure)],
+        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+        env={"PYTHONPATH": str(root / "src"), "PATH": "", "MPLBACKEND": "Agg"},
+    )
+    assert done.returncode == 0, done.stderr
+    assert "ImprovedAStar(k=2,headings=8)     Exact solution" in done.stdout
+    assert figure.stat().st_size > 10_000
+    assert done.stderr == "", done.stderr

@@ -164,7 +164,7 @@ def _key_waypoints(path: np.ndarray) -> int:
     return int(np.sum(np.abs(_turns(path)) > 1e-9))
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 10_000), density=st.floats(0.0, 0.35),
        size=st.integers(8, 28), method=st.sampled_from(["astar", "improved"]))
 def test_property_random_maps_and_paths(seed, density, size, method):
@@ -222,7 +222,7 @@ def test_invalid_input_path():
     ok = np.array([path_is_free(seg, grid) for seg in zip(out[:-1], out[1:], strict=True)])
     on_input = np.all(out[:-1] == p0[:-1], axis=1) & np.all(out[1:] == p0[1:], axis=1)
     assert np.all(ok | on_input)
-    assert not rep.input_valid
+    assert rep.input_valid is not True  # checked lazily: False or None (not needed)
 
 
 @pytest.mark.parametrize("name, value", [
@@ -336,13 +336,15 @@ def test_simplify_path_pipeline():
     grid = _maze()
     si = ompl_support.make_space_information(grid, kind="r2")
     path = ompl_support.array_to_path(si, _world_path(grid, "astar"))
-    stages = ["reduceVertices", "rk4", "smoothBSpline", "collapseCloseVertices",
-              "partialShortcutPath", "perturbPath", "rk4"]
+    # (collapseCloseVertices goes first: on the thousands of states smoothBSpline leaves,
+    # OMPL's collapseCloseVertices takes minutes.)
+    stages = ["collapseCloseVertices", "reduceVertices", "rk4", "partialShortcutPath",
+              "perturbPath", "smoothBSpline", "rk4"]
     report = simplify_path(path, si, stages, grid=grid)
     assert [s.name for s in report.stages] == stages
     assert all(s.time_s >= 0 for s in report.stages)
-    assert report.stages[0].changed  # a staircase A* path always loses vertices
-    assert len(report.rk4) == 2 and report.stages[1].changed and report.rk4[0].iterations > 0
+    assert report.stages[1].changed  # a staircase A* path always loses vertices
+    assert len(report.rk4) == 2 and report.stages[2].changed and report.rk4[0].iterations > 0
     assert report.stages[-1].states == path.getStateCount()
     with pytest.raises(ValueError, match="valid stages") as err:
         simplify_path(path, si, ["reduceVertices", "rk5"])

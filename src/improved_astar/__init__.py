@@ -10,6 +10,7 @@ from .ompl_support import array_to_path, make_space, make_space_information, pat
 from .planner import ImprovedAStar, LatticeAStar
 from .scenarios import Scenario, load_scenarios
 from .search import LatticeResult, LatticeSearch, PlanningError, PlanResult, angle_cost, plan
+from .smoothing import RK4Report, RK4Smoother, simplify_path, smooth_rk4
 
 __version__ = "0.1.0"
 
@@ -18,6 +19,10 @@ __all__ = [
     "distance_to_obstacles",
     "path_is_free",
     "segments_free",
+    "RK4Report",
+    "RK4Smoother",
+    "simplify_path",
+    "smooth_rk4",
     "GridMap",
     "LatticeResult",
     "LatticeSearch",

@@ -39,13 +39,19 @@ def _grow(h):
 
 
 @njit(cache=True, inline="always")
+def _less(k1, t1, k2, t2):
+    # (key, tie) lexicographic, written with & and | so it compiles to selects, not branches
+    return (k1 < k2) | ((k1 == k2) & (t1 < t2))
+
+
+@njit(cache=True, inline="always")
 def _push(h, n, key, tie, val):
     if n == h.shape[0]:
         h = _grow(h)
     i = n
     while i > 0:
         p = (i - 1) >> 1
-        if key < h[p, 0] or (key == h[p, 0] and tie < h[p, 1]):
+        if _less(key, tie, h[p, 0], h[p, 1]):
             h[i, 0] = h[p, 0]
             h[i, 1] = h[p, 1]
             h[i, 2] = h[p, 2]
@@ -60,7 +66,12 @@ def _push(h, n, key, tie, val):
 
 @njit(cache=True, inline="always")
 def _pop(h, n):
-    """Remove the top entry; returns (value, key, tie, new size). Requires n > 0."""
+    """Remove the top entry; returns (value, key, tie, new size). Requires n > 0.
+
+    Bottom-up deletion (Wegener): the hole goes down to a leaf along the smaller children
+    (one comparison per level), then the last entry sifts up from there - it belongs near
+    the bottom, so that is short. About a third faster than the textbook sift-down here.
+    """
     key = h[0, 0]
     tie = h[0, 1]
     val = np.int64(h[0, 2])
@@ -72,16 +83,21 @@ def _pop(h, n):
         i = 0
         while True:
             c = 2 * i + 1
-            if c >= n:
+            if c + 1 < n:
+                c += _less(h[c + 1, 0], h[c + 1, 1], h[c, 0], h[c, 1])
+            elif c >= n:
                 break
-            if c + 1 < n and (h[c + 1, 0] < h[c, 0] or
-                              (h[c + 1, 0] == h[c, 0] and h[c + 1, 1] < h[c, 1])):
-                c += 1
-            if h[c, 0] < lk or (h[c, 0] == lk and h[c, 1] < lt):
-                h[i, 0] = h[c, 0]
-                h[i, 1] = h[c, 1]
-                h[i, 2] = h[c, 2]
-                i = c
+            h[i, 0] = h[c, 0]
+            h[i, 1] = h[c, 1]
+            h[i, 2] = h[c, 2]
+            i = c
+        while i > 0:
+            p = (i - 1) >> 1
+            if _less(lk, lt, h[p, 0], h[p, 1]):
+                h[i, 0] = h[p, 0]
+                h[i, 1] = h[p, 1]
+                h[i, 2] = h[p, 2]
+                i = p
             else:
                 break
         h[i, 0] = lk
@@ -149,6 +165,11 @@ def _trace(parent, node):
 
 
 # -- basic A* over cells -------------------------------------------------------------------
+# _FAST_STACK: with a consistent heuristic A* closes nodes in non-decreasing f, so a
+# successor whose f equals the f being expanded (moving straight at the goal, the common
+# case on octile grids) is a valid next pop with its final g. It goes on a LIFO stack that is
+# drained before the heap: no heap traffic for it. F_EPS only absorbs float rounding.
+F_EPS = 1e-9
 # The 8 moves, counter-clockwise from +x; odd indices are the diagonals.
 _DX8 = np.array([1, 1, 0, -1, -1, -1, 0, 1], np.int64)
 _DY8 = np.array([0, 1, 1, 1, 0, -1, -1, -1], np.int64)
@@ -176,11 +197,20 @@ def astar_cells(free, wp, start, goal, corner_cutting, heuristic):
     state[start] = OPEN
     heap, hn = _push(heap, hn, _heuristic(heuristic, start % wp - gx, start // wp - gy), 0.0,
                      start)
+    stack = np.empty(n, np.int64)  # see _FAST_STACK
+    sn = 0
+    f_min = 0.0
     expansions = 0
-    while hn > 0:
-        v, key, tie, hn = _pop(heap, hn)
-        if state[v] == CLOSED or -tie != g[v]:
-            continue  # stale duplicate
+    while hn > 0 or sn > 0:
+        if sn > 0:
+            sn -= 1
+            v = stack[sn]
+            if state[v] == CLOSED:
+                continue
+        else:
+            v, f_min, tie, hn = _pop(heap, hn)
+            if state[v] == CLOSED or -tie != g[v]:
+                continue  # stale duplicate
         state[v] = CLOSED
         expansions += 1
         if v == goal:
@@ -202,8 +232,165 @@ def astar_cells(free, wp, start, goal, corner_cutting, heuristic):
                 g[u] = ng
                 parent[u] = v
                 state[u] = OPEN
-                h = _heuristic(heuristic, vx + _DX8[m] - gx, vy + _DY8[m] - gy)
-                heap, hn = _push(heap, hn, ng + h, -ng, u)
+                f = ng + _heuristic(heuristic, vx + _DX8[m] - gx, vy + _DY8[m] - gy)
+                if f - f_min <= F_EPS:
+                    stack[sn] = u
+                    sn += 1
+                else:
+                    heap, hn = _push(heap, hn, f, -ng, u)
+    return np.empty(0, np.int64), INF, expansions
+
+
+# -- basic A* by jump point search (no corner cutting) -----------------------------------------
+# Harabor & Grastien's rules for grids where a diagonal step needs both cells beside it free
+# (ICAPS 2014): optimal 8-connected paths are unique up to symmetry, so A* only needs the
+# canonical ones - diagonal runs first, straight runs after - and keeps as nodes just the
+# cells where such a run must branch (jump points). Cells in between are scanned, never
+# pushed.
+@njit(cache=True, inline="always")
+def _jump_straight(free, c, step, side, goal):
+    """Scan from c by ``step``: the first cell with a forced neighbour (a side cell that is
+    free while the one behind it is blocked) or the goal, else -1 at a wall. Returns
+    ``(cell, steps)``."""
+    d = 0
+    while True:
+        n = c + step
+        if free[n] == 0:
+            return -1, d
+        d += 1
+        if n == goal:
+            return n, d
+        if (free[n + side] != 0 and free[c + side] == 0) or (
+                free[n - side] != 0 and free[c - side] == 0):
+            return n, d
+        c = n
+
+
+@njit(cache=True, inline="always")
+def _jump_diagonal(free, c, sx, sy, goal):
+    """Scan from c diagonally by ``sx + sy``: the first cell from which a straight scan along
+    sx or sy finds a jump point, or the goal, else -1."""
+    d = 0
+    while True:
+        if free[c + sx] == 0 or free[c + sy] == 0 or free[c + sx + sy] == 0:
+            return -1, d
+        n = c + sx + sy
+        d += 1
+        if n == goal:
+            return n, d
+        j, _ = _jump_straight(free, n, sx, sy, goal)
+        if j >= 0:
+            return n, d
+        j, _ = _jump_straight(free, n, sy, sx, goal)
+        if j >= 0:
+            return n, d
+        c = n
+
+
+@njit(cache=True)
+def _trace_segments(parent, node, wp):
+    """Jump-point parents -> every cell of the path (segments are straight or diagonal)."""
+    pts = _trace(parent, node)
+    total = 1
+    for i in range(1, pts.shape[0]):
+        dx = abs(pts[i] % wp - pts[i - 1] % wp)
+        dy = abs(pts[i] // wp - pts[i - 1] // wp)
+        total += max(dx, dy)
+    out = np.empty(total, np.int64)
+    out[0] = pts[0]
+    j = 1
+    for i in range(1, pts.shape[0]):
+        a = pts[i - 1]
+        b = pts[i]
+        dx = b % wp - a % wp
+        dy = b // wp - a // wp
+        step = (dx > 0) - (dx < 0) + ((dy > 0) - (dy < 0)) * wp
+        for _ in range(max(abs(dx), abs(dy))):
+            a += step
+            out[j] = a
+            j += 1
+    return out
+
+
+@njit(cache=True)
+def astar_jps(free, wp, start, goal, heuristic):
+    """Basic A* over jump points, no corner cutting: the same optimal cost as
+    :func:`astar_cells`. Returns ``(path_flat_indices, cost, expansions)`` with every cell of
+    the path; ``expansions`` counts jump points closed."""
+    n = free.shape[0]
+    state = np.zeros(n, np.uint8)
+    g = np.empty(n, np.float64)
+    parent = np.empty(n, np.int64)
+    arrive = np.empty(n, np.uint8)  # direction of the last move into the node, 8 = start
+    offs = _DY8 * wp + _DX8
+    gx = goal % wp
+    gy = goal // wp
+    heap = np.empty((1024, 3), np.float64)
+    hn = 0
+    g[start] = 0.0
+    parent[start] = -1
+    arrive[start] = 8
+    state[start] = OPEN
+    heap, hn = _push(heap, hn, _heuristic(heuristic, start % wp - gx, start // wp - gy), 0.0,
+                     start)
+    stack = np.empty(n, np.int64)  # see _FAST_STACK
+    sn = 0
+    f_min = 0.0
+    expansions = 0
+    while hn > 0 or sn > 0:
+        if sn > 0:
+            sn -= 1
+            v = stack[sn]
+            if state[v] == CLOSED:
+                continue
+        else:
+            v, f_min, tie, hn = _pop(heap, hn)
+            if state[v] == CLOSED or -tie != g[v]:
+                continue
+        state[v] = CLOSED
+        expansions += 1
+        if v == goal:
+            return _trace_segments(parent, v, wp), g[v], expansions
+        gv = g[v]
+        vx = v % wp
+        vy = v // wp
+        a = arrive[v]
+        # directions to scan, as a bit mask over the 8 moves
+        if a == 8:
+            dirs = 255
+        elif a & 1:  # diagonal: the two straight parts and the diagonal itself
+            dirs = (1 << a) | (1 << ((a + 1) & 7)) | (1 << ((a + 7) & 7))
+        else:  # straight: on, plus each side that opens up (forced neighbours)
+            dirs = 1 << a
+            back = v - offs[a]
+            left = offs[(a + 2) & 7]
+            if free[v + left] != 0 and free[back + left] == 0:
+                dirs |= (1 << ((a + 2) & 7)) | (1 << ((a + 1) & 7))
+            if free[v - left] != 0 and free[back - left] == 0:
+                dirs |= (1 << ((a + 6) & 7)) | (1 << ((a + 7) & 7))
+        for m in range(8):
+            if not (dirs >> m) & 1:
+                continue
+            if m & 1:
+                u, d = _jump_diagonal(free, v, _DX8[m], _DY8[m] * wp, goal)
+                step_len = SQRT2
+            else:
+                u, d = _jump_straight(free, v, offs[m], offs[(m + 2) & 7], goal)
+                step_len = 1.0
+            if u < 0 or state[u] == CLOSED:
+                continue
+            ng = gv + d * step_len
+            if state[u] == UNSEEN or ng < g[u]:
+                g[u] = ng
+                parent[u] = v
+                arrive[u] = m
+                state[u] = OPEN
+                f = ng + _heuristic(heuristic, vx + d * _DX8[m] - gx, vy + d * _DY8[m] - gy)
+                if f - f_min <= F_EPS:
+                    stack[sn] = u
+                    sn += 1
+                else:
+                    heap, hn = _push(heap, hn, f, -ng, u)
     return np.empty(0, np.int64), INF, expansions
 
 
@@ -235,10 +422,21 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, k):
     stamp[start] = seq
     heap, hn = _push(heap, hn, _heuristic(heuristic, start % wp - gx, start // wp - gy), seq,
                      start)
+    # k * angleCost for (move into v, move out of v), evaluated exactly as eq. 5 is written so
+    # F is bit-for-bit the textbook value; row 8: v is the start (no previous move, cost 0)
+    kpen = np.zeros((9, 8), np.float64)
+    for a in range(8):
+        ax = _DX8[a]
+        ay = _DY8[a]
+        anorm = np.sqrt(float(ax * ax + ay * ay))
+        for m in range(8):
+            bx = _DX8[m]
+            by = _DY8[m]
+            cos_t = (ax * bx + ay * by) / (anorm * np.sqrt(float(bx * bx + by * by)))
+            kpen[a, m] = k * _angle_cost(cos_t)
+    arrive = np.empty(n, np.uint8)  # move index into each node (its parent -> it), 8 = start
+    arrive[start] = 8
     expansions = 0
-    ax = 0
-    ay = 0
-    anorm = 1.0
     while hn > 0:
         v, key, tie, hn = _pop(heap, hn)
         if state[v] == CLOSED or tie != stamp[v]:
@@ -248,13 +446,9 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, k):
         if v == goal:
             return _trace(parent, v), g[v], expansions
         gv = g[v]
-        p = parent[v]
+        a = arrive[v]
         vx = v % wp
         vy = v // wp
-        if p >= 0:
-            ax = vx - p % wp
-            ay = vy - p // wp
-            anorm = np.sqrt(float(ax * ax + ay * ay))
         for m in range(8):
             u = v + offs[m]
             if free[u] == 0 or state[u] == CLOSED:
@@ -268,14 +462,9 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, k):
             if state[u] == UNSEEN or ng < g[u]:
                 g[u] = ng
                 parent[u] = v
+                arrive[u] = m
                 state[u] = OPEN
-                bx = _DX8[m]
-                by = _DY8[m]
-                pen = 0.0
-                if p >= 0:
-                    cos_t = (ax * bx + ay * by) / (anorm * np.sqrt(float(bx * bx + by * by)))
-                    pen = _angle_cost(cos_t)
-                f = ng + _heuristic(heuristic, vx + bx - gx, vy + by - gy) + k * pen
+                f = ng + _heuristic(heuristic, vx + _DX8[m] - gx, vy + _DY8[m] - gy) + kpen[a, m]
                 seq += 1.0
                 stamp[u] = seq
                 heap, hn = _push(heap, hn, f, seq, u)
@@ -523,10 +712,11 @@ def lattice_run(max_expansions,
                 else:
                     d2, bheap = backward_distance(u, bstate, bg, bheap, counters, free_any, wp,
                                                   offs, mdx, mdy, lens, sweep, sweep_n, tx, ty)
-                if d2 == INF:
-                    continue  # the goal is unreachable from u even ignoring headings
+                # d2 == inf: no goal is reachable from u. Such states sort after every other
+                # one (key inf), so they are only expanded once no path exists, to find
+                # the closest approach for the approximate solution.
                 h = d2
-                if use_turn_lb:
+                if use_turn_lb and d2 != INF:
                     h += turn_lower_bound(lb, j, goal_x - cx - mdx[j], goal_y - cy - mdy[j],
                                           mdx, mdy)
                 g[t] = ng

@@ -79,19 +79,56 @@ def _result_metrics(grid: GridMap, r: PlanResult) -> dict:
 _TIMING = [("expansions", "expanded", "{:d}"), ("time_ms", "time[ms]", "{:.2f}")]
 
 
+def _parse_stages(text: str) -> list[str]:
+    """``--smooth`` value: comma-separated simplifier stage names."""
+    from .smoothing import STAGES
+
+    stages = [s.strip() for s in text.split(",") if s.strip()]
+    bad = [s for s in stages if s not in STAGES]
+    if not stages or bad:
+        raise argparse.ArgumentTypeError(
+            f"unknown smoothing stage(s) {', '.join(bad) or repr(text)}; "
+            f"valid: {', '.join(STAGES)}")
+    return stages
+
+
+def _smooth_results(grid: GridMap, results, stages: list[str]) -> list[tuple[str, object, dict]]:
+    """Each found path after the ``--smooth`` stages (point robot on the grid, through OMPL):
+    ``(label, (M, 2) map points, metrics)``."""
+    from .ompl_support import array_to_path, make_space_information, path_to_array
+    from .smoothing import simplify_path
+
+    si = make_space_information(grid, kind="r2")
+    out = []
+    for label, r in results:
+        if not r.found:
+            continue
+        path = array_to_path(si, grid.to_world(r.path))
+        report = simplify_path(path, si, stages, grid=grid)
+        points = grid.to_map(path_to_array(path)[:, :2])
+        m = path_metrics(points, grid)
+        m.update(time_ms=1e3 * report.time_s)
+        out.append((f"{label} + {'+'.join(stages)}", points, m))
+    return out
+
+
 def cmd_plan(args) -> int:
     grid = load_map(args.map)
     start, goal = tuple(args.start), tuple(args.goal)
     results = _run_methods(grid, start, goal, args)
     rows = [(label, _result_metrics(grid, r)) for label, r in results]
+    smoothed = _smooth_results(grid, results, args.smooth) if args.smooth else []
     if args.json:
         payload = {"map": str(args.map), "start": start, "goal": goal, "results": [
             {"label": label, "method": r.method, "mode": r.mode, "k": r.k, **m,
              "cells": r.cells.tolist()} for (label, r), (_, m) in zip(results, rows)]}
+        if smoothed:
+            payload["smoothed"] = [{"label": label, **m, "points": pts.tolist()}
+                                   for label, pts, m in smoothed]
         print(json.dumps(payload, indent=2, default=float))
     else:
         print(f"{grid.name}: {grid.width} x {grid.height}, start {start}, goal {goal}")
-        print(format_table(rows, _TIMING))
+        print(format_table(rows + [(label, m) for label, _, m in smoothed], _TIMING))
         for label, r in results:
             if not r.found:
                 print(f"{label}: no path from {start} to {goal}")
@@ -99,6 +136,7 @@ def cmd_plan(args) -> int:
         from .plotting import plot_paths, save_figure
 
         paths = {label: r.path for label, r in results if r.found}
+        paths.update({label: pts for label, pts, _ in smoothed})
         fig = plot_paths(grid, paths, start=start, goal=goal, title=grid.name)
         out = save_figure(fig, args.plot)
         if not args.json:
@@ -151,6 +189,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_search_options(p)
     p.add_argument("--plot", type=Path, metavar="OUT.png", help="draw map, start, goal, paths")
     p.add_argument("--json", action="store_true", help="print results as JSON")
+    p.add_argument("--smooth", type=_parse_stages, metavar="STAGE[,STAGE...]",
+                   help="also smooth each path with these stages in order (rk4, reduceVertices, "
+                        "partialShortcutPath, smoothBSpline, perturbPath, collapseCloseVertices);"
+                        " the plot shows raw and smoothed")
     p.set_defaults(func=cmd_plan)
 
     d = sub.add_parser("demo", help="the paper's four maps: basic vs improved A*, with figures")

@@ -28,7 +28,7 @@ import math
 import weakref
 
 import numpy as np
-from scipy.ndimage import distance_transform_edt
+from scipy.ndimage import binary_dilation, distance_transform_edt
 from scipy.spatial import cKDTree
 
 from .maps import GridMap
@@ -44,6 +44,11 @@ __all__ = [
 # Distances within this of the margin count as touching (collision): float round-off on a
 # segment through an obstacle corner must never turn a touch into a pass.
 _TOUCH_EPS = 1e-9
+
+
+_NEIGHBOUR_DY = np.repeat([-1, 0, 1], 3)[None, :]
+_NEIGHBOUR_DX = np.tile([-1, 0, 1], 3)[None, :]
+_NEIGHBOUR_OFFSETS = np.stack([_NEIGHBOUR_DX[0], _NEIGHBOUR_DY[0]], axis=1)  # (9, 2) (dx, dy)
 
 
 class _SquareUnion:
@@ -156,6 +161,10 @@ class DistanceField:
             self._lower = (centre_edt - math.sqrt(2.0)).astype(np.float32)
         else:
             self._lower = np.full(padded.shape, np.inf, np.float32)
+        # For queries closer than one cell only the 3 x 3 cells around a point can matter.
+        self._padded_flat = padded.ravel()
+        self._near_any_flat = binary_dilation(padded, np.ones((3, 3), bool)).ravel()
+        self._padded = padded
 
     @classmethod
     def of(cls, grid: GridMap, *, border_is_obstacle: bool = True) -> DistanceField:
@@ -197,7 +206,9 @@ class DistanceField:
         """
         p = _as_points(points)
         local = p + 1.0
-        if math.isfinite(max_distance):
+        if max_distance < 1.0:
+            d, near = self._query_near(local, max_distance)
+        elif math.isfinite(max_distance):
             # Exact work only where the cheap bound says the distance may be <= max_distance.
             h, w = self._lower.shape
             cx, cy = np.floor(local[:, 0]), np.floor(local[:, 1])
@@ -219,6 +230,44 @@ class DistanceField:
         ok = np.isfinite(d) & (d > 0)
         direction[ok] = (p[ok] - near[ok]) / d[ok, None]
         return d, direction, near
+
+    def _query_near(self, local: np.ndarray, max_distance: float):
+        """:meth:`_SquareUnion.query` for ``max_distance < 1``, padded coordinates.
+
+        A square outside the 3 x 3 cells around a point's cell is at least one cell away,
+        so the nearest of those nine (at most) obstacle squares is exact below 1. (The hot
+        path of the smoother's repulsion: few, large array operations.)
+        """
+        n = len(local)
+        d = np.full(n, np.inf)
+        near = np.full((n, 2), np.nan)
+        h, w = self._padded.shape
+        corner = np.floor(local)
+        cell = corner.astype(np.intp)
+        inside = (cell[:, 0] >= 1) & (cell[:, 0] < w - 1) & (cell[:, 1] >= 1) & (cell[:, 1] < h - 1)
+        if not inside.all():  # beyond the ring: the general query
+            rest = np.flatnonzero(~inside)
+            d[rest], near[rest] = self._obstacles.query(local[rest], max_distance)
+            cell[rest] = 1  # a harmless in-range cell; these points are masked out below
+        flat = cell[:, 1] * w + cell[:, 0]
+        idx = np.flatnonzero(self._near_any_flat[flat] & inside)
+        if len(idx) == 0:
+            return d, near
+        frac = local[idx] - corner[idx]  # (K, 2) position inside the cell, in [0, 1)
+        # Squared gap to the neighbour square at offset -1, 0, +1 along each axis; the nine
+        # neighbours in row-major order (oy, ox), blocked ones only.
+        gaps = np.stack([frac, np.zeros_like(frac), 1.0 - frac], axis=2) ** 2  # (K, 2, 3)
+        d2 = (gaps[:, 1, :, None] + gaps[:, 0, None, :]).reshape(-1, 9)
+        blocked = self._padded_flat[flat[idx, None] + (_NEIGHBOUR_DY * w + _NEIGHBOUR_DX)]
+        d2 = np.where(blocked, d2, np.inf)
+        best = np.argmin(d2, axis=1)
+        dist2 = np.take_along_axis(d2, best[:, None], axis=1)[:, 0]
+        ok = dist2 <= max_distance * max_distance
+        idx, best = idx[ok], best[ok]
+        square = cell[idx] + _NEIGHBOUR_OFFSETS[best]
+        d[idx] = np.sqrt(dist2[ok])
+        near[idx] = np.clip(local[idx], square, square + 1.0)
+        return d, near
 
     def distance(self, points: np.ndarray, max_distance: float = np.inf) -> np.ndarray:
         """``(N,)`` exact distance (map units) from each point to the nearest obstacle square."""

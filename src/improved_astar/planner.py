@@ -159,6 +159,16 @@ class ImprovedAStar(ob.Planner):
         self.stats.status = status.asString()
         return status
 
+    @property
+    def layers(self) -> np.ndarray | None:
+        """The cached lattice occupancy, bool ``(L, H, W)`` (None before precomputation)."""
+        return self._layers
+
+    @property
+    def lattice_grid(self) -> GridMap | None:
+        """The grid whose cells are the lattice's (None before precomputation)."""
+        return self._grid
+
     # -- precomputation -----------------------------------------------------------------
     def precompute(self, ptc=None) -> bool:
         """Build the lattice occupancy now (also done by the first solve). ``ptc`` (any
@@ -260,7 +270,9 @@ class ImprovedAStar(ob.Planner):
         if not starts:
             self.stats.notes.append("no start state connects to a free lattice cell")
             return _STATUS(_STATUS.INVALID_START)
-        goals = self._goal_cells_of(si, goal, grid, layers)
+        goals = self._goal_cells_of(si, goal, grid, layers, ptc)
+        if goals is None:
+            return _STATUS(_STATUS.TIMEOUT)
         if not goals:
             self.stats.notes.append("no valid goal state or goal cell")
             return _STATUS(_STATUS.INVALID_GOAL)
@@ -397,7 +409,8 @@ class ImprovedAStar(ob.Planner):
             starts.append(_Start(pose, cell, heading))
         return starts
 
-    def _goal_cells_of(self, si, goal, grid, layers) -> list[_Goal | None]:
+    def _goal_cells_of(self, si, goal, grid, layers, ptc) -> list[_Goal | None] | None:
+        """Goal cells with how to finish in each; None if ptc fired meanwhile."""
         free_any = layers.any(axis=0)
         out: list[_Goal | None] = []
         anchors = []
@@ -435,7 +448,9 @@ class ImprovedAStar(ob.Planner):
         probe = si.allocState()
         yaws = self._yaws if self._se2 else [0.0]
         ys, xs = np.nonzero(free_any)
-        for x, y in zip(xs.tolist(), ys.tolist(), strict=True):
+        for i, (x, y) in enumerate(zip(xs.tolist(), ys.tolist(), strict=True)):
+            if i % 4096 == 0 and ptc():
+                return None
             cx, cy = self._centre(grid, (x, y))
             for yaw in yaws:
                 self._set(probe, cx, cy, yaw)

@@ -87,7 +87,8 @@ class PlanResult:
     cell centres in map coordinates; ``length`` the Euclidean length of ``path`` in cells;
     ``cost`` the value the method minimised (path length for astar/theta*/paper mode, the
     objective J for exact mode; inf when not found); ``expansions`` nodes closed (for exact
-    mode, lattice states, not counting the backward distance search);
+    mode, lattice states, not counting the backward distance search; for astar without
+    corner cutting, which runs as jump point search, the jump points);
     ``time_s`` wall time of the search (excluding input validation); ``headings`` the
     incoming heading index per cell for exact mode (-1 at the start), else None.
     """
@@ -327,7 +328,9 @@ def plan(
     used_mode = mode if method == "improved" else None
 
     t0 = time.perf_counter()
-    if method == "astar":
+    if method == "astar" and not cut:  # jump point search: same optimum, fewer nodes
+        idx, cost, expansions = K.astar_jps(flat, wp, s_idx, g_idx, hkind)
+    elif method == "astar":
         idx, cost, expansions = K.astar_cells(flat, wp, s_idx, g_idx, cut, hkind)
     elif method == "theta*":
         idx, cost, expansions = K.theta_star(flat, wp, s_idx, g_idx, cut)
@@ -339,10 +342,12 @@ def plan(
         search.run()
         res = search.result()
         elapsed = time.perf_counter() - t0
-        path = res.cells.astype(float) + 0.5
-        return PlanResult(res.found, res.cells, path, res.length if res.found else math.inf,
-                          res.cost, res.expansions, elapsed, method, used_mode, kf,
-                          res.headings if res.found else None)
+        if not res.found:  # plan() reports no partial paths; LatticeSearch does
+            empty = np.zeros((0, 2), np.int64)
+            return PlanResult(False, empty, empty.astype(float), math.inf, math.inf,
+                              res.expansions, elapsed, method, used_mode, kf, None)
+        return PlanResult(True, res.cells, res.cells.astype(float) + 0.5, res.length, res.cost,
+                          res.expansions, elapsed, method, used_mode, kf, res.headings)
     elapsed = time.perf_counter() - t0
     idx = np.asarray(idx)
     cells = np.stack([idx % wp - K.PAD, idx // wp - K.PAD], axis=1).astype(np.int64)
@@ -356,7 +361,7 @@ def plan(
                       used_mode, kf, headings)
 
 
-# -- the heading lattice ----------------------------------------------------------------------------
+# -- the heading lattice --------------------------------------------------------------------------
 class LatticeSearch:
     """A* over (cell, incoming heading): the improved A*'s exact mode and the OMPL planner's
     search. Resumable: :meth:`run` with ``max_expansions`` returns ``"running"`` and continues
@@ -468,10 +473,8 @@ class LatticeSearch:
         self._g[s] = 0.0
         self._parent[s] = -1
         self._state[s] = K.OPEN
-        if not math.isfinite(d2):
-            return  # this start cannot reach any goal; keep it only for the approximate path
-        h = d2
-        if self._use_lb:
+        h = d2  # inf when no goal is reachable: then only the approximate path is sought
+        if self._use_lb and math.isfinite(d2):
             h += K.turn_lower_bound(self._lb, a, self._goal_xy[0] - c % self._wp,
                                     self._goal_xy[1] - c // self._wp, self._mdx, self._mdy)
         self._heap, self._counters[0] = K.heap_push(self._heap, self._counters[0], h, -0.0, s)

@@ -86,8 +86,10 @@ __all__ = [
     "smooth_rk4",
 ]
 
-# RK4's stability interval on the negative real axis ends near -2.785; keep a margin.
+# RK4's stability interval on the negative real axis ends near -2.785; aim at 2.5, accept
+# up to 2.75 when the stages turn out stiffer than the start.
 _RK4_STABLE = 2.5
+_RK4_LIMIT = 2.75
 # The step is never reduced below this fraction of ``step`` (bounded work per iteration).
 _MIN_STEP_FRACTION = 1e-3
 # lam below this becomes 0 (the stretch is put back on the input path).
@@ -162,7 +164,8 @@ class RK4Report:
     interpolation (the paper's correction); ``pulled_back``: points moved part of the way
     back toward the input to repair a stretch; ``reverted``: points put back on the input;
     ``repair_rounds``: validity rounds needed; ``valid``: the output passed the continuous
-    check; ``input_valid``: the input passed it; ``min_step``: the smallest RK4 step used;
+    check; ``input_valid``: the input passed it (``None``: not fully checked, which
+    ``invalid_input="smooth"`` does only where needed); ``min_step``: the smallest RK4 step used;
     ``passthrough``: why the input was returned unchanged, or ``None``; ``blend``: each
     output point's final ``lam`` (1 = as smoothed, 0 = on the input).
     """
@@ -179,7 +182,7 @@ class RK4Report:
     valid: bool = True
     min_step: float = math.nan
     passthrough: str | None = None
-    input_valid: bool = True
+    input_valid: bool | None = True
     time_s: float = 0.0
     change_history: list[float] = field(default_factory=list, repr=False)
     step_history: list[float] = field(default_factory=list, repr=False)
@@ -328,18 +331,24 @@ def smooth_rk4(
     p0, _ = resample_path(distinct, spacing)
     m = len(p0)
     report.points = m
-    input_ok = world.segments_valid(p0, np.zeros(m), np.arange(m - 1))
-    report.input_valid = bool(input_ok.all())
-    if not report.input_valid and invalid_input != "smooth":
-        if invalid_input == "raise":
-            bad = int(np.flatnonzero(~input_ok)[0])
-            raise ValueError(f"the input path is not collision-free (near point {p0[bad]}); "
-                             "invalid_input='passthrough' returns it unchanged, 'smooth' "
-                             "smooths it without making it worse")
-        report.passthrough = "the input path is not collision-free"
-        report.valid = False
-        report.time_s = time.perf_counter() - t0
-        return raw.copy(), report
+    if invalid_input == "smooth":
+        # Input segments are checked only where an output segment fails (the checks can be
+        # the expensive part with an OMPL validity checker); -1 = not checked.
+        input_ok = np.full(m - 1, -1, np.int8)
+        report.input_valid = None
+    else:
+        input_ok = world.segments_valid(p0, np.zeros(m), np.arange(m - 1)).astype(np.int8)
+        report.input_valid = bool(input_ok.all())
+        if not report.input_valid:
+            if invalid_input == "raise":
+                bad = int(np.flatnonzero(input_ok == 0)[0])
+                raise ValueError(f"the input path is not collision-free (near point {p0[bad]}); "
+                                 "invalid_input='passthrough' returns it unchanged, 'smooth' "
+                                 "smooths it without making it worse")
+            report.passthrough = "the input path is not collision-free"
+            report.valid = False
+            report.time_s = time.perf_counter() - t0
+            return raw.copy(), report
 
     params = dict(alpha=alpha, beta=beta, gamma=gamma, radius=radius,
                   min_distance=min_distance, fix_endpoints=fix_endpoints)
@@ -360,8 +369,13 @@ def _integrate(p0, world, params, step, max_iterations, threshold, report) -> np
         """Eq. 7-9 and each point's stiffness bound (springs + |d/dd| of eq. 9)."""
         f = alpha * (p0 - p)
         f[1:-1] += beta * (p[:-2] + p[2:] - 2.0 * p[1:-1])
-        d, direction = world.repulsion(p, radius)
         stiff = np.full(m, spring_stiffness)
+        if gamma == 0:
+            if fixed:
+                f[0] = 0.0
+                f[-1] = 0.0
+            return f, stiff
+        d, direction = world.repulsion(p, radius)
         near = np.flatnonzero(d < radius)
         if len(near):
             de = np.maximum(d[near], dmin)
@@ -383,15 +397,16 @@ def _integrate(p0, world, params, step, max_iterations, threshold, report) -> np
         k1, stiff1 = force(p)
         h = allowed(stiff1)
         # Step control: the stages may carry points into stiffer places (closer to an
-        # obstacle) than where they start; retry with the step those places allow.
+        # obstacle) than where they start; retry with the step those places allow. The
+        # target 2.5 leaves 10 % to RK4's real limit (2.785) before a retry is needed.
         for _attempt in range(8):
             k2, s2 = force(p + 0.5 * h * k1)
             k3, s3 = force(p + 0.5 * h * k2)
             k4, s4 = force(p + h * k3)
-            ok_h = allowed(np.maximum.reduce([stiff1, s2, s3, s4]))
-            if h <= ok_h * 1.0001:
+            worst = float(max(s2.max(), s3.max(), s4.max()))
+            if h * worst <= _RK4_LIMIT or h <= floor:
                 break
-            h = max(0.9 * ok_h, floor)
+            h = max(_RK4_STABLE / worst, floor)
         delta = (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         p = p + delta
         if not np.all(np.isfinite(p)):
@@ -445,7 +460,10 @@ def _repair(p, p0, input_ok, world, report, fixed) -> np.ndarray:
         seg_ok[check] = world.segments_valid(current, lam, check)
         # Acceptable: valid, or exactly an (invalid) input segment - never worse than it.
         on_input = (lam[:-1] == 0) & (lam[1:] == 0)
-        bad_seg = np.flatnonzero(~seg_ok & ~(on_input & ~input_ok))
+        unknown = np.flatnonzero(~seg_ok & on_input & (input_ok < 0))
+        if len(unknown):
+            input_ok[unknown] = world.segments_valid(p0, np.zeros(m), unknown)
+        bad_seg = np.flatnonzero(~seg_ok & ~(on_input & (input_ok == 0)))
         if len(bad_seg) == 0:
             break
         rounds += 1
@@ -467,6 +485,8 @@ def _repair(p, p0, input_ok, world, report, fixed) -> np.ndarray:
     report.pulled_back = int(np.sum((lam > 0) & (lam < 1) & moved))
     report.reverted = int(np.sum((lam == 0) & moved))
     report.valid = bool(seg_ok.all())
+    if report.input_valid is None and np.any(input_ok == 0):
+        report.input_valid = False
     report.blend = lam
     return p0 + lam[:, None] * (smoothed - p0)
 
@@ -629,7 +649,7 @@ class SpaceInformationChecker:
         else:
             s[0] = x
             s[1] = y
-        return bool(self.si.satisfiesBounds(s) and self.si.isValid(s))
+        return bool(self.si.isValid(s))  # as OMPL's own checks: the checker decides bounds
 
     def points_valid(self, points: np.ndarray) -> np.ndarray:
         w = self.to_world(points)

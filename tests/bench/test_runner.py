@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from improved_astar.bench.configs import PipelineConfig, PlannerConfig, load_pipelines
+from improved_astar.bench.configs import PlannerConfig, load_pipelines
 from improved_astar.bench.jobs import Job, make_jobs
 from improved_astar.bench.ompl_log import build_database, read_table
 from improved_astar.bench.problems import load_problem

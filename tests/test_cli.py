@@ -1,0 +1,71 @@
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+from improved_astar.cli import main
+
+from .conftest import PAPER_MAPS
+
+MAP = str(PAPER_MAPS / "random20.yaml")
+
+
+def test_plan_prints_metrics_and_plots(tmp_path, capsys):
+    out = tmp_path / "fig.png"
+    rc = main(["plan", MAP, "--start", "0", "0", "--goal", "19", "19",
+               "--method", "astar", "improved", "--plot", str(out)])
+    text = capsys.readouterr().out
+    assert rc == 0
+    assert "basic A*" in text and "improved (exact, k=2)" in text and "inflect" in text
+    assert out.stat().st_size > 5000 and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plan_json(capsys):
+    rc = main(["plan", MAP, "--start", "0", "0", "--goal", "19", "19", "--method", "astar",
+               "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert rc == 0
+    (res,) = data["results"]
+    assert res["found"] and abs(res["length"] - 29.2132) < 1e-3
+    assert res["cells"][0] == [0, 0] and res["cells"][-1] == [19, 19]
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "improved_astar.cli", *args],
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_errors_are_one_line_without_traceback(tmp_path):
+    bad = tmp_path / "bad.map"
+    bad.write_text("type octile\nheight 1\nwidth 2\nmap\n.x\n")
+    cases = [
+        ["plan", str(bad), "--start", "0", "0", "--goal", "1", "0"],
+        ["plan", str(tmp_path / "missing.map"), "--start", "0", "0", "--goal", "1", "0"],
+        ["plan", MAP, "--start", "0", "0", "--goal", "25", "3"],
+        ["plan", MAP, "--start", "0", "0", "--goal", "19", "19", "--k", "-2"],
+        ["plan", MAP, "--start", "0", "0", "--goal", "19", "19", "--k", "nan"],
+    ]
+    for args in cases:
+        r = run_cli(*args)
+        assert r.returncode == 2, (args, r.stderr)
+        assert "Traceback" not in r.stderr
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("improved-astar: error: ")
+        assert r.stdout == ""
+    assert "bad.map:5:" in run_cli(*cases[0]).stderr
+
+
+def test_unreachable_goal_exits_1(tmp_path):
+    m = tmp_path / "split.map"
+    m.write_text("type octile\nheight 2\nwidth 3\nmap\n.@.\n.@.\n")
+    r = run_cli("plan", str(m), "--start", "0", "0", "--goal", "2", "1")
+    assert r.returncode == 1 and "no path" in r.stdout and r.stderr == ""
+
+
+def test_demo_runs_on_the_paper_maps(tmp_path):
+    r = run_cli("demo", "--out", str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    assert r.stderr == ""
+    for name in ("single_obstacle", "narrow_channel", "random20", "random30"):
+        assert name in r.stdout and (tmp_path / f"{name}.png").is_file()
