@@ -23,32 +23,19 @@ randomised; ``--seed`` fixes OMPL's RNG so runs repeat.
 from __future__ import annotations
 
 import argparse
-import math
 import time
 from pathlib import Path
 
 import numpy as np
 
 from improved_astar import load_map, load_scenarios, path_is_free, plan
-from improved_astar.metrics import path_metrics, turning_angles
+from improved_astar.metrics import path_metrics
 from improved_astar.ompl_support import array_to_path, make_space_information, path_to_array
 from improved_astar.smoothing import simplify_path, smooth_rk4
 
 MAPS = Path(__file__).resolve().parent / "maps"
 SMOOTHERS = ("rk4", "reduceVertices", "partialShortcutPath", "smoothBSpline",
              "reduceVertices+rk4")
-
-
-def sign_changes(path: np.ndarray, tol: float = math.radians(0.1)) -> int:
-    """How often the path switches between turning left and turning right."""
-    p = np.asarray(path, float)
-    d = np.diff(p, axis=0)
-    d = d[np.any(d != 0, axis=1)]
-    if len(d) < 2:
-        return 0
-    cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
-    turning = np.sign(cross)[turning_angles(p) > tol]
-    return int(np.count_nonzero(turning[1:] != turning[:-1]))
 
 
 def smooth(name: str, path: np.ndarray, grid, si) -> tuple[np.ndarray, float]:
@@ -76,7 +63,7 @@ def rows_for_map(grid, start, goal) -> list[list[str]]:
         for name, path, seconds in variants:
             m = path_metrics(path, grid)
             rows.append([grid.name, label, name, f"{m['length']:.2f}",
-                         str(m["inflection_points"]), str(sign_changes(path)),
+                         str(m["inflection_points"]), str(m["curvature_sign_changes"]),
                          f"{m['total_turning_deg']:.0f}", f"{m['max_curvature']:.2f}",
                          f"{m['min_clearance']:.2f}", "yes" if path_is_free(path, grid) else "NO",
                          f"{1e3 * seconds:.1f}" if name != "raw" else f"({1e3 * seconds:.1f})"])

@@ -31,6 +31,12 @@ def test_turning_and_curvature():
     zigzag = np.array([[0, 0], [1, 1], [2, 0], [3, 1]], float)
     assert metrics.turning_angles(zigzag) == pytest.approx([math.pi / 2, math.pi / 2])
     assert metrics.inflection_points(zigzag) == 2
+    assert metrics.curvature_sign_changes(zigzag) == 1  # right then left
+    theta = np.linspace(0, np.pi, 50)
+    s_curve = np.r_[np.c_[np.cos(theta), np.sin(theta)],  # left half circle, then right
+                    np.c_[-2 + np.cos(-theta[1:]), np.sin(-theta[1:])]]
+    assert metrics.curvature_sign_changes(s_curve) == 1
+    assert metrics.curvature_sign_changes(L_PATH) == 0
     back = np.array([[0, 0], [2, 0], [1, 0]], float)  # a reversal turns by pi
     assert metrics.max_turning(back) == pytest.approx(math.pi)
     assert metrics.max_curvature(back) == pytest.approx(math.pi / 1.5)
@@ -66,6 +72,7 @@ def test_path_metrics_dict_and_bad_paths():
     assert m["nodes"] == 5 and m["key_waypoints"] == 3 and m["inflection_points"] == 1
     assert m["total_turning_deg"] == pytest.approx(90.0)
     assert set(m) == {"length", "nodes", "key_waypoints", "inflection_points",
+                      "curvature_sign_changes",
                       "total_turning_deg", "max_turning_deg", "max_curvature", "smoothness",
                       "min_clearance"}
     with pytest.raises(ValueError, match="NaN"):

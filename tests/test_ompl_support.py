@@ -59,6 +59,20 @@ def test_check_resolution_sees_a_single_cell_wall():
     assert si.checkMotion(a, b)  # the default-sized step misses the wall
 
 
+def test_se2_checks_rotations_by_yaw_step_not_by_the_map_size():
+    # One resolution fraction for all subspaces would check a 45-degree turn ~1400 times on
+    # a 1000 x 1000 map (the fraction of pi); our SO2 subspace gets its own fraction.
+    grid = GridMap(np.zeros((1000, 1000), bool))
+    si = make_space_information(grid)
+    space = si.getStateSpace()
+    a = make_state(si, 10.5, 10.5, 0.0)
+    assert space.validSegmentCount(a, make_state(si, 10.5, 10.5, math.pi / 4)) == 8
+    assert space.validSegmentCount(a, make_state(si, 11.5, 11.5, 0.0)) == 6  # 1.41 / 0.25
+    assert space.validSegmentCount(a, make_state(si, 11.5, 10.5, 0.3)) == 4  # 0.3 / (pi/32)
+    with pytest.raises(ValueError, match="yaw_step"):
+        make_space_information(grid, yaw_step=0.0)
+
+
 def test_default_checker_is_the_grid_point_robot():
     occ = np.zeros((4, 5), bool)
     occ[1, 3] = True

@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 
 from improved_astar.distance import path_is_free
 from improved_astar.maps import GridMap
+from improved_astar.metrics import curvature_sign_changes
 from improved_astar.search import plan
 from improved_astar.smoothing import (
     STAGES,
@@ -155,9 +156,7 @@ def test_default_smoothing_shortens_and_keeps_clear():
 
 def _inflections(path: np.ndarray, tol: float = 1e-3) -> int:
     """Sign changes of the turning direction, ignoring turns below ``tol`` radians."""
-    t = _turns(path)
-    s = np.sign(t[np.abs(t) > tol])
-    return int(np.sum(s[1:] != s[:-1]))
+    return curvature_sign_changes(path, tol)
 
 
 def _key_waypoints(path: np.ndarray) -> int:
@@ -276,6 +275,46 @@ def test_rk4_stage_modifies_the_path_in_place(kind):
         np.testing.assert_allclose(err[lam[1:-1] == 1.0], 0.0, atol=1e-9)
 
 
+def _fcl_fine_check(world, robot, out: np.ndarray, step: float = 0.01) -> None:
+    """Independent: pose the footprint with FCL every ``step`` metres / radians."""
+    posed = world.robot(robot)
+    for a, b in zip(out[:-1], out[1:], strict=True):
+        dyaw = np.angle(np.exp(1j * (b[2] - a[2])))
+        n = int(np.ceil(max(np.linalg.norm(b[:2] - a[:2]), abs(dyaw)) / step)) + 1
+        for t in np.linspace(0, 1, n):
+            xy = a[:2] + t * (b[:2] - a[:2])
+            assert not posed.collides(xy[0], xy[1], a[2] + t * dyaw)
+
+
+def test_rk4_stage_on_a_lattice_planner_path_with_rotations_in_place():
+    collision = pytest.importorskip("improved_astar.collision")
+    from ompl import geometric as og
+
+    from improved_astar.planner import ImprovedAStar
+
+    grid = _maze(resolution=1.0)
+    world = collision.CollisionWorld.from_grid(grid)
+    robot = collision.Footprint.rectangle(1.2, 0.5)
+    si = ompl_support.make_space_information(
+        grid, lambda si: collision.FCLValidityChecker(si, world, robot), kind="se2")
+    ss = og.SimpleSetup(si)
+    ss.setPlanner(ImprovedAStar(si))
+    ss.setStartAndGoalStates(ompl_support.make_state(si, 2.5, 2.5, 0.0),
+                             ompl_support.make_state(si, 20.5, 20.5, 0.0))
+    assert ss.solve(10.0) and ss.haveExactSolutionPath()
+    path = og.PathGeometric(ss.getSolutionPath())
+    before = ompl_support.path_to_array(path)
+    still = np.all(np.diff(before[:, :2], axis=0) == 0, axis=1)
+    assert still.any(), "the lattice path should turn in place somewhere"
+    smoother = RK4Smoother(si, grid=grid)
+    assert smoother.smooth(path)
+    out = ompl_support.path_to_array(path)
+    assert smoother.last_report.valid and path.check()
+    assert path.length() < og.PathGeometric(ss.getSolutionPath()).length()
+    np.testing.assert_allclose(out[[0, -1]], before[[0, -1]], atol=1e-12)
+    _fcl_fine_check(world, robot, out)
+
+
 def test_rk4_stage_footprint_is_checked_by_the_validity_checker():
     collision = pytest.importorskip("improved_astar.collision")
     grid = _maze(resolution=1.0)
@@ -290,14 +329,28 @@ def test_rk4_stage_footprint_is_checked_by_the_validity_checker():
     assert rep.input_valid, "the test path should be valid for this footprint"
     assert changed and rep.valid
     # Independent: pose the footprint with FCL every 0.01 cells along the result.
+    _fcl_fine_check(world, robot, ompl_support.path_to_array(path))
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), kind=st.sampled_from(["r2", "se2"]))
+def test_property_rk4_stage_on_random_maps(seed, kind):
+    rng = np.random.default_rng(seed)
+    occ = rng.random((16, 16)) < 0.25
+    occ[1, 1] = occ[14, 14] = False
+    grid = GridMap(occ, resolution=0.5, origin=(-3.0, 2.0))
+    res = plan(grid, (1, 1), (14, 14), method="improved")
+    assume(res.found)
+    si = ompl_support.make_space_information(grid, kind=kind)
+    pts = grid.to_world(res.path)
+    path = ompl_support.array_to_path(si, pts)
+    before = ompl_support.path_to_array(path)
+    smoother = RK4Smoother(si, grid=grid)
+    smoother.smooth(path)
     out = ompl_support.path_to_array(path)
-    posed = world.robot(robot)
-    for a, b in zip(out[:-1], out[1:], strict=True):
-        dyaw = np.angle(np.exp(1j * (b[2] - a[2])))
-        n = int(np.ceil(max(np.linalg.norm(b[:2] - a[:2]), abs(dyaw)) / 0.01)) + 1
-        for t in np.linspace(0, 1, n):
-            xy = a[:2] + t * (b[:2] - a[:2])
-            assert not posed.collides(xy[0], xy[1], a[2] + t * dyaw)
+    assert smoother.last_report.valid and path.check()
+    np.testing.assert_array_equal(out[[0, -1]], before[[0, -1]])  # yaw too (SE2)
+    assert _dense_free(grid.to_map(out[:, :2]), grid)
 
 
 def test_rk4_stage_passthrough_and_bad_parameters():
@@ -371,3 +424,26 @@ def test_no_nanobind_leak_report_at_exit():
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "ok"
     assert "leak" not in proc.stderr
+
+
+def test_cli_plan_smooth_option(capsys, tmp_path):
+    import json
+
+    from improved_astar.cli import main
+
+    maps = Path(__file__).resolve().parents[1] / "examples" / "maps"
+    args = ["plan", str(maps / "random20.yaml"), "--start", "0", "0", "--goal", "19", "19"]
+    assert main(args + ["--smooth", "reduceVertices,rk4", "--json",
+                        "--plot", str(tmp_path / "p.png")]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    (entry,) = payload["smoothed"]
+    assert entry["label"].endswith("+ reduceVertices+rk4")
+    pts = np.array(entry["points"])
+    from improved_astar.maps import load_map
+
+    assert len(pts) > 2 and _dense_free(pts, load_map(maps / "random20.yaml"))
+    assert entry["length"] <= payload["results"][0]["length"]
+    assert (tmp_path / "p.png").stat().st_size > 0
+    with pytest.raises(SystemExit):
+        main(args + ["--smooth", "rk4,nope"])
+    assert "valid: reduceVertices" in capsys.readouterr().err

@@ -620,6 +620,20 @@ def turn_lower_bound(lb, a, dx, dy, mdx, mdy):
     if dx == 0 and dy == 0:
         return 0.0
     m_count = mdx.shape[0]
+    if m_count == 8:  # the sector straight from signs and |dx| vs |dy| (same as the loop)
+        ax = abs(dx)
+        ay = abs(dy)
+        if dy == 0:
+            s = 0 if dx > 0 else 8
+        elif dx == 0:
+            s = 4 if dy > 0 else 12
+        elif ax == ay:
+            s = (2 if dx > 0 else 6) if dy > 0 else (14 if dx > 0 else 10)
+        elif dy > 0:
+            s = (1 if ax > ay else 3) if dx > 0 else (5 if ay > ax else 7)
+        else:
+            s = (9 if ax > ay else 11) if dx < 0 else (13 if ay > ax else 15)
+        return lb[a, s]
     for j in range(m_count):
         c = mdx[j] * dy - mdy[j] * dx
         if c == 0 and mdx[j] * dx + mdy[j] * dy > 0:
@@ -647,15 +661,26 @@ def lattice_run(max_expansions,
     """
     m_count = offs.shape[0]
     stride = m_count + 1
+    dom = _dominance(turn) if not per_heading else np.zeros((1, 1), np.float64)
     hn = counters[0]
+    stack = np.empty(256, np.int64)  # _FAST_STACK; emptied into the heap before returning
+    sn = 0
+    f_min = -INF
     done = 0
-    while hn > 0:
+    while hn > 0 or sn > 0:
         if max_expansions >= 0 and done >= max_expansions:
+            heap, hn = _flush_stack(stack, sn, heap, hn, g, f_min)
             counters[0] = hn
             return RUNNING, heap, bheap
-        s, key, tie, hn = _pop(heap, hn)
-        if state[s] == CLOSED or -tie != g[s]:
-            continue
+        if sn > 0:
+            sn -= 1
+            s = stack[sn]
+            if state[s] == CLOSED:
+                continue
+        else:
+            s, f_min, tie, hn = _pop(heap, hn)
+            if state[s] == CLOSED or -tie != g[s]:
+                continue
         state[s] = CLOSED
         done += 1
         counters[2] += 1
@@ -668,10 +693,22 @@ def lattice_run(max_expansions,
             best_dist[0] = dist_goal
             counters[5] = s
         if goal_mask[c] != 0:
+            heap, hn = _flush_stack(stack, sn, heap, hn, g, f_min)
             counters[0] = hn
             counters[4] = s
             return FOUND, heap, bheap
         gs = g[s]
+        if not per_heading:
+            # dominance: a closed state at this cell whose cost plus the worst extra turning
+            # it can need versus heading a is still <= g(s) does everything s does, as well
+            base = c * stride
+            dominated = False
+            for b in range(stride):
+                if b != a and state[base + b] == CLOSED and g[base + b] + dom[b, a] <= gs:
+                    dominated = True
+                    break
+            if dominated:
+                continue
         for j in range(m_count):
             u = c + offs[j]
             layer = j if per_heading else 0
@@ -707,6 +744,15 @@ def lattice_run(max_expansions,
                 continue
             ng = gs + lens[j] + turn[a, j]
             if state[t] == UNSEEN or ng < g[t]:
+                if not per_heading:  # the dominance test of expansion, before the push
+                    base = u * stride
+                    dominated = False
+                    for b in range(stride):
+                        if b != j and state[base + b] == CLOSED and g[base + b] + dom[b, j] <= ng:
+                            dominated = True
+                            break
+                    if dominated:
+                        continue
                 if bstate[u] == CLOSED:
                     d2 = bg[u]
                 else:
@@ -722,9 +768,48 @@ def lattice_run(max_expansions,
                 g[t] = ng
                 parent[t] = s
                 state[t] = OPEN
-                heap, hn = _push(heap, hn, ng + h, -ng, t)
+                f = ng + h
+                if f - f_min <= F_EPS:
+                    if sn == stack.shape[0]:
+                        stack = _grow_stack(stack)
+                    stack[sn] = t
+                    sn += 1
+                else:
+                    heap, hn = _push(heap, hn, f, -ng, t)
     counters[0] = hn
     return FAILED, heap, bheap
+
+
+@njit(cache=True)
+def _dominance(turn):
+    """``(M + 1, M + 1)``: ``dom[b, a]`` = max over moves j of ``turn[b, j] - turn[a, j]``,
+    the most that heading b can pay over heading a for any next move (turn costs have no
+    triangle inequality - two 45-degree turns are cheaper than one 90 - so the direct
+    ``turn[b, a]`` is not enough)."""
+    rows = turn.shape[0]
+    out = np.empty((rows, rows), np.float64)
+    for b in range(rows):
+        for a in range(rows):
+            worst = -INF
+            for j in range(turn.shape[1]):
+                worst = max(worst, turn[b, j] - turn[a, j])
+            out[b, a] = worst
+    return out
+
+
+@njit(cache=True)
+def _grow_stack(stack):
+    out = np.empty(2 * stack.shape[0], np.int64)
+    out[: stack.shape[0]] = stack
+    return out
+
+
+@njit(cache=True)
+def _flush_stack(stack, sn, heap, hn, g, f_min):
+    # stacked states have f == f_min (to rounding): they go back as heap entries with that key
+    for i in range(sn):
+        heap, hn = _push(heap, hn, f_min, -g[stack[i]], stack[i])
+    return heap, hn
 
 
 @njit(cache=True)

@@ -200,6 +200,13 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--out", default="out/demo", help="folder for the figures (default out/demo)")
     d.add_argument("--k", type=float, default=2.0)
     d.set_defaults(func=cmd_demo)
+
+    from .bench.cli import add_bench_arguments, run_bench  # light: its imports are lazy
+
+    b = sub.add_parser("bench", help="comparative benchmark: planners x pipelines through "
+                                     "ompl.tools.Benchmark, results as Planner Arena database")
+    add_bench_arguments(b)
+    b.set_defaults(func=run_bench)
     return parser
 
 

@@ -151,20 +151,31 @@ class DistanceField:
         self.border_is_obstacle = bool(border_is_obstacle)
         # One ring of padding cells holds the border (blocked or free); local = map + 1.
         padded = np.pad(grid.occupancy, 1, constant_values=self.border_is_obstacle)
-        self._obstacles = _SquareUnion(padded)
+        self._obstacle_union: _SquareUnion | None = None  # built on first general query
         self._free_mask = ~padded
         self._free: _SquareUnion | None = None  # built on first signed query
-        # Cheap lower bound per padded cell, to skip exact queries beyond ``max_distance``:
-        # d(p) >= |centre(q) - centre(c)| - sqrt(2) for p in cell q, c the nearest obstacle.
-        if padded.any():
-            centre_edt = distance_transform_edt(~padded)
-            self._lower = (centre_edt - math.sqrt(2.0)).astype(np.float32)
-        else:
-            self._lower = np.full(padded.shape, np.inf, np.float32)
+        self._lower_bound: np.ndarray | None = None  # built on first bounded general query
         # For queries closer than one cell only the 3 x 3 cells around a point can matter.
         self._padded_flat = padded.ravel()
         self._near_any_flat = binary_dilation(padded, np.ones((3, 3), bool)).ravel()
         self._padded = padded
+
+    def _lower(self) -> np.ndarray:
+        """Cheap lower bound per padded cell, to skip exact queries beyond ``max_distance``:
+        d(p) >= |centre(q) - centre(c)| - sqrt(2) for p in cell q, c the nearest obstacle."""
+        if self._lower_bound is None:
+            if self._padded.any():
+                centre_edt = distance_transform_edt(~self._padded)
+                self._lower_bound = (centre_edt - math.sqrt(2.0)).astype(np.float32)
+            else:
+                self._lower_bound = np.full(self._padded.shape, np.inf, np.float32)
+        return self._lower_bound
+
+    def _obstacles(self) -> _SquareUnion:
+        # Lazy: queries closer than a cell (the smoother's) never need the corner k-d tree.
+        if self._obstacle_union is None:
+            self._obstacle_union = _SquareUnion(self._padded)
+        return self._obstacle_union
 
     @classmethod
     def of(cls, grid: GridMap, *, border_is_obstacle: bool = True) -> DistanceField:
@@ -210,18 +221,19 @@ class DistanceField:
             d, near = self._query_near(local, max_distance)
         elif math.isfinite(max_distance):
             # Exact work only where the cheap bound says the distance may be <= max_distance.
-            h, w = self._lower.shape
+            lower = self._lower()
+            h, w = lower.shape
             cx, cy = np.floor(local[:, 0]), np.floor(local[:, 1])
             inside = (cx >= 0) & (cx < w) & (cy >= 0) & (cy < h)
             maybe = ~inside
-            maybe[inside] = (self._lower[cy[inside].astype(np.intp), cx[inside].astype(np.intp)]
+            maybe[inside] = (lower[cy[inside].astype(np.intp), cx[inside].astype(np.intp)]
                              <= max_distance)
             d = np.full(len(p), np.inf)
             near = np.full((len(p), 2), np.nan)
             if maybe.any():
-                d[maybe], near[maybe] = self._obstacles.query(local[maybe], max_distance)
+                d[maybe], near[maybe] = self._obstacles().query(local[maybe], max_distance)
         else:
-            d, near = self._obstacles.query(local, max_distance)
+            d, near = self._obstacles().query(local, max_distance)
         near = near - 1.0
         outside = self._outside(p)
         d[outside] = 0.0
@@ -247,7 +259,7 @@ class DistanceField:
         inside = (cell[:, 0] >= 1) & (cell[:, 0] < w - 1) & (cell[:, 1] >= 1) & (cell[:, 1] < h - 1)
         if not inside.all():  # beyond the ring: the general query
             rest = np.flatnonzero(~inside)
-            d[rest], near[rest] = self._obstacles.query(local[rest], max_distance)
+            d[rest], near[rest] = self._obstacles().query(local[rest], max_distance)
             cell[rest] = 1  # a harmless in-range cell; these points are masked out below
         flat = cell[:, 1] * w + cell[:, 0]
         idx = np.flatnonzero(self._near_any_flat[flat] & inside)

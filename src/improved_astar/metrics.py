@@ -15,7 +15,12 @@ key waypoints
     (collinear steps merged) and with duplicates removed; start and goal always kept.
 inflection points
     Interior key waypoints: the places where the direction of motion changes by more than
-    ``angle_tol`` (the paper's "inflection points" of a grid path).
+    ``angle_tol`` (the paper's "inflection points" of a grid path). On a densely sampled
+    smooth curve nearly every vertex turns, so compare smoothed paths by:
+curvature sign changes
+    How often the path switches between turning left and turning right, ignoring turns
+    below ``angle_tol`` (default 1e-3 rad): the inflection points of a curve in the
+    differential-geometry sense, comparable between grid paths and smoothed curves.
 turning angles
     At each interior vertex, the absolute angle between the incoming and the outgoing
     segment, in radians in ``[0, pi]``; total and maximum turning are their sum and maximum.
@@ -43,6 +48,7 @@ import numpy as np
 from .maps import GridMap
 
 __all__ = [
+    "curvature_sign_changes",
     "curvatures",
     "inflection_points",
     "key_waypoints",
@@ -103,6 +109,18 @@ def key_waypoints(path, angle_tol: float = _ANGLE_TOL) -> np.ndarray:
 def inflection_points(path, angle_tol: float = _ANGLE_TOL) -> int:
     """Number of direction changes: vertices turning by more than ``angle_tol`` radians."""
     return int(np.count_nonzero(turning_angles(path) > angle_tol))
+
+
+def curvature_sign_changes(path, angle_tol: float = 1e-3) -> int:
+    """Number of switches between left and right turns (turns below ``angle_tol`` rad
+    ignored)."""
+    p = _points(path)
+    if len(p) < 3:
+        return 0
+    d = np.diff(p, axis=0)
+    cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
+    side = np.sign(cross)[turning_angles(p) > angle_tol]
+    return int(np.count_nonzero(side[1:] != side[:-1]))
 
 
 def total_turning(path) -> float:
@@ -170,8 +188,8 @@ def path_metrics(path, grid: GridMap | None = None) -> dict[str, float]:
     """Every metric above in one dict (clearance only when ``grid`` is given).
 
     Keys: ``length``, ``nodes``, ``key_waypoints``, ``inflection_points``,
-    ``total_turning_deg``, ``max_turning_deg``, ``max_curvature``, ``smoothness``,
-    ``min_clearance``.
+    ``curvature_sign_changes``, ``total_turning_deg``, ``max_turning_deg``,
+    ``max_curvature``, ``smoothness``, ``min_clearance``.
     """
     raw = np.asarray(path, dtype=float)
     out: dict[str, float] = {
@@ -179,6 +197,7 @@ def path_metrics(path, grid: GridMap | None = None) -> dict[str, float]:
         "nodes": int(len(raw)),
         "key_waypoints": int(len(key_waypoints(raw))),
         "inflection_points": inflection_points(raw),
+        "curvature_sign_changes": curvature_sign_changes(raw),
         "total_turning_deg": math.degrees(total_turning(raw)),
         "max_turning_deg": math.degrees(max_turning(raw)),
         "max_curvature": max_curvature(raw),

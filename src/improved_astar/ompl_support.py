@@ -20,6 +20,7 @@ import atexit
 import gc
 import math
 import sys
+import types
 from collections.abc import Callable
 
 import numpy as np
@@ -270,7 +271,7 @@ def _holds_ompl(value: object, depth: int = 2) -> bool:
     """True when ``value`` is an OMPL object or holds one within ``depth`` levels of
     containers or plain objects' attributes (containers: the first 1000 items)."""
     try:
-        if isinstance(value, type | type(sys)):  # classes and modules are not released
+        if isinstance(value, type | types.ModuleType):  # classes, modules: not released
             return False
         if _is_ompl_instance(value):
             return True
@@ -299,11 +300,11 @@ def release_ompl_objects() -> int:
     """
     released = 0
     for module in list(sys.modules.values()):
-        name = getattr(module, "__name__", None)
-        if not isinstance(name, str) or name == "ompl" or name.startswith("ompl."):
+        if not isinstance(module, types.ModuleType):  # lazy proxies etc. are left alone
             continue
-        namespace = getattr(module, "__dict__", None)
-        if not isinstance(namespace, dict):
+        namespace = vars(module)
+        name = namespace.get("__name__")
+        if not isinstance(name, str) or name == "ompl" or name.startswith("ompl."):
             continue
         for key in reversed(list(namespace)):
             if not key.startswith("__") and _holds_ompl(namespace[key]):

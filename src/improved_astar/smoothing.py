@@ -19,18 +19,25 @@ The choices the paper leaves open, each a parameter of :func:`smooth_rk4`:
     path whose long segments were left sparse (e.g. after ``reduceVertices``) would let the
     springs pull chords through obstacles. Splitting only adds points on the input, so the
     resampled input is exactly as valid as the input: it is the fallback of the repair.
-``radius = 1.0`` (cells), the detection radius ``r``
-    Grid paths run through cell centres, half a cell from the walls they follow; ``r = 1``
-    makes exactly those points feel the repulsion and lets it vanish within a cell, so in a
-    corridor one cell wide the forces from both walls still balance on the centre line.
+``radius = 0.5`` (cells), the detection radius ``r``
+    Half the narrowest gap between two obstacle squares that do not touch (one cell). The
+    repulsion comes from the *nearest* obstacle, so on the centre line of a corridor its
+    direction flips; with ``r <= 0.5`` the force is already zero there and points settle,
+    with a larger ``r`` they chatter from wall to wall (seen with ``r = 1``: paths got longer
+    and never converged). Grid paths run through cell centres, half a cell from the walls
+    they follow, so they start with no repulsion; it acts where the springs pull the path
+    toward an obstacle, which is the role the paper gives it (keep the path out).
 ``step = 1.0``, the RK4 step ``h``
     The largest round step inside RK4's stability interval (about ``-2.78 < h*lambda < 0``)
     for the paper's spring terms: their stiffest mode is ``alpha + 4 beta = 1.3``. With
     ``h = 1``, 100 iterations integrate to ``t = 100``, well past the slowest relaxation time
-    ``1 / alpha = 10``, so the iteration limit is not what stops convergence. The repulsion is
-    much stiffer near obstacles (its derivative grows like ``3 gamma / d**4``), so each
-    iteration uses ``min(step, 2.5 / L)`` with ``L`` the current stiffness bound; a fixed
-    ``h`` would make points next to walls oscillate and blow up.
+    ``1 / alpha = 10``. The repulsion is much stiffer near obstacles (the slope of eq. 9 grows
+    like ``3 gamma / d**4``), so each iteration uses ``h = min(step, 2.5 / L)`` with ``L`` the
+    largest stiffness bound over the points (springs plus ``gamma * |d/dd eq. 9|``), and is
+    redone with a smaller ``h`` when the RK4 stages reach stiffer places than the start. One
+    ``h`` for all points, as eq. 6 is written; a fixed ``h = 1`` makes points next to walls
+    oscillate and blow up. (Near obstacles ``h`` is typically 0.1-0.2, so 100 iterations may
+    end before ``threshold`` is met: ``report.converged`` says so.)
 ``threshold = 0.01`` and what "change" measures
     ``change`` = the largest displacement of any point in one iteration, in cells, scaled by
     ``step / h_used`` when the step was reduced (i.e. ``step`` times the largest point
@@ -42,11 +49,15 @@ The choices the paper leaves open, each a parameter of :func:`smooth_rk4`:
 ``min_distance = 0.05`` (cells)
     Eq. 9 tends to infinity as ``d -> 0``; ``d`` is floored at this value so the ODE stays
     finite for a point that an RK4 stage carries into an obstacle (its direction then comes
-    from the signed distance, pointing out of the obstacle).
+    from the signed distance, pointing out of the obstacle). The step never drops below
+    ``step / 1000`` (bounded work); a point that close is left to the repair.
 Sum over obstacles in eq. 9
     On a grid the blocked squares form one obstacle set and ``d``, ``d_vec`` are its exact
     distance and direction (:mod:`improved_astar.distance`). Summing over cells instead would
-    count one straight wall several times, more at finer resolution.
+    count one straight wall several times, more at finer resolution. In a polygon world
+    (:class:`SpaceInformationChecker` with ``world=``) it is the nearest polygon, from exact
+    2-D distances (shapely; python-fcl's GJK distances are unreliable, see
+    :mod:`improved_astar.collision`).
 
 The guarantee (after the iterations): the paper corrects points inside obstacles by linear
 interpolation between their valid neighbours; this is done first. Then every segment is
@@ -55,6 +66,11 @@ resolution otherwise). On each stretch that is still invalid the points are pull
 toward the (resampled) input, ``P = P_in + lam * (P_smoothed - P_in)`` with ``lam`` halved
 round by round (and tapered over a few neighbours to avoid kinks) until valid; ``lam = 0`` is
 the input itself, so the result is never less valid than the input. End points are kept.
+
+Observed: on any-angle paths (Theta*), whose chords graze obstacle corners, eq. 9 bends the
+chords around the corners and can add an inflection per grazed corner; on 8-connected A*
+paths the smoothed curve has never shown more inflections (curvature sign changes) than
+the input has key waypoints (``tests/test_smoothing.py``).
 """
 
 from __future__ import annotations
@@ -329,6 +345,17 @@ def smooth_rk4(
         return raw.copy(), report
 
     p0, _ = resample_path(distinct, spacing)
+    params = dict(alpha=alpha, beta=beta, gamma=gamma, radius=radius,
+                  min_distance=min_distance, fix_endpoints=fix_endpoints)
+    p = _smooth_resampled(p0, world, params, step, max_iterations, threshold, invalid_input,
+                          report)
+    report.time_s = time.perf_counter() - t0
+    return (raw.copy() if report.passthrough else p), report
+
+
+def _smooth_resampled(p0, world, params, step, max_iterations, threshold, invalid_input,
+                      report) -> np.ndarray:
+    """Input check, RK4 iterations and repair on the resampled input ``p0`` (M >= 3)."""
     m = len(p0)
     report.points = m
     if invalid_input == "smooth":
@@ -347,15 +374,9 @@ def smooth_rk4(
                                  "smooths it without making it worse")
             report.passthrough = "the input path is not collision-free"
             report.valid = False
-            report.time_s = time.perf_counter() - t0
-            return raw.copy(), report
-
-    params = dict(alpha=alpha, beta=beta, gamma=gamma, radius=radius,
-                  min_distance=min_distance, fix_endpoints=fix_endpoints)
+            return p0
     p = _integrate(p0, world, params, step, max_iterations, threshold, report)
-    p = _repair(p, p0, input_ok, world, report, fix_endpoints)
-    report.time_s = time.perf_counter() - t0
-    return p, report
+    return _repair(p, p0, input_ok, world, report, params["fix_endpoints"])
 
 
 def _integrate(p0, world, params, step, max_iterations, threshold, report) -> np.ndarray:
@@ -634,11 +655,14 @@ class SpaceInformationChecker:
     def yaws(self, points: np.ndarray, blend: np.ndarray) -> np.ndarray:
         """Yaw of each state: the tangent, blended toward the input's yaw by ``1 - blend``."""
         tangent = np.zeros(len(points))
+        defined = np.zeros(len(points), bool)
         if len(points) >= 3:
             d = points[2:] - points[:-2]
             tangent[1:-1] = np.arctan2(d[:, 1], d[:, 0])
+            defined[1:-1] = np.hypot(d[:, 0], d[:, 1]) > 1e-12
         base = self.input_yaw if self.input_yaw is not None else tangent
-        yaw = base + blend * _wrap(tangent - base)
+        # No tangent where both neighbours coincide (rotations in place): keep the input yaw.
+        yaw = base + np.where(defined, blend, 0.0) * _wrap(tangent - base)
         yaw[[0, -1]] = base[[0, -1]]
         return _wrap(yaw)
 
@@ -718,33 +742,49 @@ class RK4Smoother:
     def smooth(self, path) -> bool:
         from .ompl_support import array_to_path, path_to_array
 
+        t0 = time.perf_counter()
         chk = self.checker
         arr = path_to_array(path)
-        if len(arr) < 3:
-            self.last_report = RK4Report(input_points=len(arr), points=len(arr),
-                                         passthrough="fewer than 3 points")
+        report = RK4Report(input_points=len(arr), points=len(arr))
+        self.last_report = report
+        if len(arr) == 0 or not np.all(np.isfinite(arr)):
+            report.passthrough = "empty path or non-finite states"
             return False
         xy = chk.from_world(arr[:, :2])
-        keep = np.ones(len(xy), bool)
-        keep[1:] = np.any(np.diff(arr[:, :2], axis=0) != 0, axis=1)
-        xy, yaw_in = xy[keep], (arr[keep, 2] if chk.se2 else None)
+        # Drop repeated states; in SE2 a repeated position with a new yaw is a rotation in
+        # place and stays (the input, with its rotations, is the repair's fallback).
+        step_xy = np.any(np.diff(arr[:, :2], axis=0) != 0, axis=1)
+        keep = np.ones(len(arr), bool)
+        keep[1:] = step_xy | (np.abs(_wrap(np.diff(arr[:, 2]))) > 1e-12 if chk.se2 else False)
+        distinct_positions = 1 + int(step_xy.sum())
+        if distinct_positions < 3:
+            report.passthrough = "fewer than 3 distinct points: a single segment is already smooth"
+            return False
+        xy = xy[keep]
         p0, source = resample_path(xy, self.spacing)
         if chk.se2:  # the input's yaw along each subdivided segment (shortest arc, as OMPL)
+            yaw_in = arr[keep, 2]
             j = np.minimum(np.floor(source).astype(np.intp), len(xy) - 2)
             frac = source - j
             chk.input_yaw = _wrap(yaw_in[j] + frac * _wrap(yaw_in[j + 1] - yaw_in[j]))
+        params = {**_DEFAULTS, **self.params}
+        core = {k: params[k] for k in ("alpha", "beta", "gamma", "radius", "min_distance")}
+        core["fix_endpoints"] = params.get("fix_endpoints", True)
         try:
-            smoothed, report = smooth_rk4(p0, chk, **self.params, spacing=math.inf,
-                                          invalid_input=self.invalid_input)
-            self.last_report = report
+            smoothed = _smooth_resampled(p0, chk, core, params["step"], params["max_iterations"],
+                                         params["threshold"], self.invalid_input, report)
             if report.passthrough is not None:
                 return False
             if chk.se2:  # the very states the repair verified
                 out = np.column_stack([chk.to_world(smoothed), chk.yaws(smoothed, report.blend)])
+                out[[0, -1], 2] = arr[[0, -1], 2]  # the same angles, unwrapped as given
             else:
                 out = chk.to_world(smoothed)
+            if core["fix_endpoints"]:  # bit-exact, not through the map <-> world round trip
+                out[[0, -1], :2] = arr[[0, -1], :2]
         finally:
             chk.input_yaw = None
+            report.time_s = time.perf_counter() - t0
         if out.shape == arr.shape and np.array_equal(out, arr):
             return False
         path.assign(array_to_path(chk.si, out))
@@ -753,7 +793,7 @@ class RK4Smoother:
 
 _DEFAULTS = dict(alpha=0.1, beta=0.3, gamma=0.6, radius=0.5, step=1.0, max_iterations=100,
                  threshold=0.01, spacing=1.0, min_distance=0.05)
-_SMOOTH_PARAMS = set(_DEFAULTS) | {"fix_endpoints", "margin"}
+_SMOOTH_PARAMS = set(_DEFAULTS) | {"fix_endpoints"}
 
 
 # -- pipelines -------------------------------------------------------------------------------

@@ -115,3 +115,18 @@ def test_map_file_problem_checks_start_and_goal(tmp_path):
     np.save(tmp_path / "gap.npy", occ)
     p = load_problem(f"map:{tmp_path / 'gap.npy'}:0,0:5,4")
     assert (p.start, p.goal) == ((0, 0), (5, 4))
+
+
+def test_paper_maps_come_from_the_shipped_scenario_file():
+    from improved_astar.scenarios import load_scenarios
+
+    from .conftest import REPO
+
+    specs = expand_specs(["paper"])
+    scen = load_scenarios(REPO / "examples" / "maps" / "paper.scen")
+    assert specs == [f"paper:{Path(s.map_name).stem}" for s in scen]
+    for spec, s in zip(specs, scen, strict=True):
+        p = load_problem(spec)
+        assert (p.start, p.goal) == (s.start, s.goal) and p.grid.shape == (20, 20)
+    with pytest.raises(ProblemError, match="no paper map 'nope'"):
+        load_problem("paper:nope")

@@ -8,6 +8,7 @@ from improved_astar.bench.jobs import Job, make_jobs
 from improved_astar.bench.ompl_log import build_database, read_table
 from improved_astar.bench.problems import load_problem
 from improved_astar.bench.runner import run_job
+from improved_astar.distance import DistanceField
 from improved_astar.search import plan
 
 from .conftest import PLANNERS
@@ -31,7 +32,7 @@ def test_grid_job_returns_the_search_path_and_a_parsable_log(tmp_path):
     raw = rec["pipelines"]["none"]
     assert np.allclose(raw["path"], ref.path, atol=1e-6)
     assert raw["length"] == pytest.approx(ref.length, rel=1e-12)
-    assert raw["states"] == len(ref.path)
+    assert raw["nodes"] == len(ref.path)
     assert raw["valid"] and raw["exact_free"]
     assert rec["ompl"]["correct solution BOOLEAN"] == "1"
     assert float(rec["ompl"]["solution length REAL"]) == pytest.approx(ref.length, rel=1e-5)
@@ -49,7 +50,7 @@ def test_pipelines_run_on_the_solution_path():
     cfg = PlannerConfig("astar", "grid", {"method": "astar"})
     rec = run_job(job(cfg, ("none", "reduceVertices", "reduceVertices+rk4")))
     raw, rv, rk = (rec["pipelines"][n] for n in ("none", "reduceVertices", "reduceVertices+rk4"))
-    assert rv["states"] < raw["states"]
+    assert rv["nodes"] < raw["nodes"]
     assert rv["length"] <= raw["length"] + 1e-9  # shortcuts never lengthen a path
     assert rv["time"] > 0 and rk["time"] > 0
     for res in (rv, rk):
@@ -96,6 +97,10 @@ def test_fcl_circle_robot_with_an_ompl_planner():
     assert rec["status"] == "ok"
     raw = rec["pipelines"]["none"]
     assert raw["valid"]
-    # the FCL checker reports real clearance, so OMPL's log does too
-    assert float(rec["ompl"]["solution clearance REAL"]) > 0
-    assert raw["min_clearance"] >= 0.2 - 1e-6  # a 0.2 m disc kept its centre that far away
+    # the FCL checker reports real clearance, so OMPL's log does too. OMPL's "solution
+    # clearance" is PathGeometric::clearance(), the mean over the path's states of the disc's
+    # distance to the obstacles (map border included) = exact centre distance - radius
+    field = DistanceField.of(load_problem("random:14x14:0.1:2").grid, border_is_obstacle=True)
+    expected = field.distance(np.asarray(raw["path"])).mean() - 0.2
+    assert expected > 0
+    assert float(rec["ompl"]["solution clearance REAL"]) == pytest.approx(expected, abs=1e-4)

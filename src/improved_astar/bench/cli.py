@@ -8,7 +8,8 @@ import argparse
 import sys
 from pathlib import Path
 
-__all__ = ["add_bench_arguments", "main", "run_bench"]
+__all__ = ["add_bench_arguments", "add_reproduce_arguments", "main", "run_bench",
+           "run_reproduce"]
 
 EXAMPLES = """examples:
   improved-astar bench --problems random:20x20:0.3:1-20 --planners astar improved_k2_exact \\
@@ -123,3 +124,52 @@ def main(argv: list[str] | None = None) -> int:
         description="Comparative benchmark: problems x planner configurations x pipelines "
                     "x runs, through ompl.tools.Benchmark."))
     return run_bench(parser.parse_args(argv))
+
+
+# -- reproduce ------------------------------------------------------------------------------
+def add_reproduce_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    p.add_argument("--out", type=Path, default=Path("reproduce-results"),
+                   help="output directory; rerunning into it resumes")
+    p.add_argument("--maps", type=int, default=500,
+                   help="random 20 x 20 maps per density for the basic/improved comparison")
+    p.add_argument("--comparator-maps", type=int, default=100,
+                   help="of those, maps for Theta*, RRT*, PRM with every smoother")
+    p.add_argument("--runs", type=int, default=10, help="timed runs per paper-map planner")
+    p.add_argument("--time-limit", type=float, default=0.2,
+                   help="seconds per RRT* / PRM run")
+    p.add_argument("--quick", action="store_true",
+                   help="a smoke-sized run: 20 maps, 5 comparator maps, 3 runs")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default: one per CPU; 0 = in this process)")
+    p.add_argument("--dask", metavar="ADDRESS", default=None, help="Dask scheduler address")
+    p.add_argument("--config-dir", type=Path, default=None, help="planner files directory")
+    p.add_argument("--paper-dir", type=Path, default=None, help="paper maps directory")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    return p
+
+
+def run_reproduce(args: argparse.Namespace) -> int:
+    from .engines import make_engine
+    from .reproduce import reproduce
+
+    if args.quick:
+        args.maps, args.comparator_maps, args.runs = 20, 5, 3
+    if args.maps < 1 or not 0 <= args.comparator_maps <= args.maps or args.runs < 1:
+        print("reproduce: need maps >= 1, 0 <= comparator-maps <= maps, runs >= 1",
+              file=sys.stderr)
+        return 2
+    engine = make_engine(args.workers, args.dask)
+    try:
+        text = reproduce(args.out, engine, maps=args.maps, comparator_maps=args.comparator_maps,
+                         runs=args.runs, time_limit=args.time_limit,
+                         progress=not args.no_progress, config_dir=args.config_dir,
+                         paper_dir=args.paper_dir)
+    except KeyboardInterrupt:
+        print(f"\nreproduce: interrupted; run the same command again to resume ({args.out}).",
+              file=sys.stderr)
+        return 130
+    finally:
+        engine.close()
+    print(text)
+    print(f"report: {args.out / 'report.md'}")
+    return 0

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
-import queue as queue_mod
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -27,11 +26,9 @@ Result = tuple[Job, dict[str, Any]]
 
 
 def _failure(job: Job, message: str) -> dict[str, Any]:
-    return {"job_id": job.job_id, "problem": job.problem, "family": job.problem,
-            "planner": job.planner_name, "planner_type": job.planner.get("type"),
-            "planner_params": dict(job.planner.get("params", {})), "seed": job.seed, "time_limit": job.time_limit, "robot": job.robot,
-            "pipeline_names": list(job.pipeline_names), "status": "error", "error": message,
-            "ompl": {}, "pipelines": {}, "log": None, "wall_time": None}
+    from .runner import base_record
+
+    return base_record(job, message)
 
 
 def _run(job_dict: dict[str, Any]) -> dict[str, Any]:
@@ -84,7 +81,9 @@ class ProcessEngine:
         self._pool: ProcessPoolExecutor | None = None
 
     def _new_pool(self, workers: int):
-        started = self._ctx.Queue()
+        # SimpleQueue writes synchronously: a notice is in the pipe before the job starts,
+        # even if the worker dies right after (a Queue's feeder thread might not get to it)
+        started = self._ctx.SimpleQueue()
         pool = ProcessPoolExecutor(workers, mp_context=self._ctx, initializer=_init_worker,
                                    initargs=(started, self._fn))
         return pool, started
@@ -107,11 +106,11 @@ class ProcessEngine:
                 yield job, record, False
             if lost:
                 began = set()
-                while True:
-                    try:
-                        began.add(started.get(timeout=0.1))
-                    except (queue_mod.Empty, OSError, EOFError):
-                        break
+                try:
+                    while not started.empty():
+                        began.add(started.get())
+                except (OSError, EOFError):
+                    pass
                 for job in lost:
                     yield job, None, job.job_id in began
         finally:
@@ -130,6 +129,8 @@ class ProcessEngine:
                     suspects.append(job)
                 else:
                     unstarted.append(job)
+            if len(unstarted) == len(todo):  # no progress at all: isolate every job
+                suspects, unstarted = unstarted, []
             for job in suspects:  # alone, so a second death names the culprit
                 for j, record, _ in self._batch([job], 1):
                     yield j, record if record is not None else _failure(

@@ -2,8 +2,8 @@
 
 Spec strings (what jobs carry; :func:`expand_specs` turns ranges into single specs):
 
-* ``paper:<name>``: a shipped paper map ``examples/maps/<name>.yaml`` with its start/goal from
-  the scenario file beside it; ``paper`` alone = every shipped paper map.
+* ``paper:<name>``: a shipped paper map ``examples/maps/<name>.yaml`` with the start/goal of
+  its line in ``examples/maps/paper.scen``; ``paper`` alone = every map listed there.
 * ``movingai:<map>:<i>``: scenario ``i`` (0-based line of the ``.scen`` file) on MovingAI map
   ``<map>`` (a file stem in the data directory, e.g. ``arena``); ``<i>`` may be a range ``0-9``.
 * ``random:<W>x<H>:<density>:<seed>``: a generated map, ``density`` the obstacle fraction in
@@ -121,10 +121,7 @@ def expand_specs(specs, *, paper_dir: str | Path | None = None) -> list[str]:
     for spec in specs:
         kind, _, rest = spec.partition(":")
         if kind == "paper" and not rest:
-            names = sorted(p.stem for p in paper.glob("*.yaml"))
-            if not names:
-                raise ProblemError(f"{spec}: no paper maps (*.yaml) in {paper}")
-            out += [f"paper:{n}" for n in names]
+            out += [f"paper:{n}" for n in _paper_scenarios(paper)]
         elif kind == "random":
             m = re.fullmatch(r"(\d+)x(\d+):([0-9.]+):(\S+)", rest)
             if not m:
@@ -159,13 +156,18 @@ def _checked(spec: str, grid: GridMap, start, goal) -> Problem:
     return Problem(spec, grid, tuple(start), tuple(goal))
 
 
-def _paper_start_goal(yaml_path: Path) -> tuple[tuple[int, int], tuple[int, int]]:
-    """Start/goal of a paper map: the first line of ``<name>.scen`` beside the YAML."""
-    scen = yaml_path.with_suffix(".scen")
+PAPER_SCENARIOS = "paper.scen"
+
+
+def _paper_scenarios(paper_dir: Path) -> dict[str, tuple[tuple[int, int], tuple[int, int]]]:
+    """``{map name: (start, goal)}`` from ``paper.scen`` (its map column names the YAML)."""
+    scen = paper_dir / PAPER_SCENARIOS
     if not scen.is_file():
-        raise ProblemError(f"paper:{yaml_path.stem}: no scenario file {scen.name} beside the map")
-    first = load_scenarios(scen)[0]
-    return first.start, first.goal
+        raise ProblemError(f"paper: no scenario file {scen}")
+    out = {}
+    for s in _cached_scenarios(str(scen)):
+        out.setdefault(Path(s.map_name).stem, (s.start, s.goal))
+    return out
 
 
 def _stamp(path: str) -> tuple[str, int, int]:
@@ -230,11 +232,11 @@ def load_problem(spec: str, *, data_dir: str | Path | None = None,
         return _checked(spec, grid, scenarios[i].start, scenarios[i].goal)
     if kind == "paper":
         paper = Path(paper_dir) if paper_dir is not None else default_paper_dir()
+        entries = _paper_scenarios(paper)
         path = paper / f"{rest}.yaml"
-        if not path.is_file():
-            known = sorted(p.stem for p in paper.glob("*.yaml"))
-            raise ProblemError(f"{spec}: no paper map {path.name} (have: {', '.join(known)})")
-        start, goal = _paper_start_goal(path)
+        if rest not in entries or not path.is_file():
+            raise ProblemError(f"{spec}: no paper map '{rest}' (have: {', '.join(entries)})")
+        start, goal = entries[rest]
         return _checked(spec, _cached_map(str(path)), start, goal)
     if kind == "map":
         parts = rest.rsplit(":", 2)

@@ -31,7 +31,7 @@ CSV_FIELDS = ["job_id", "problem", "family", "planner", "planner_type", "seed", 
               "exact_free", *METRICS, "error"]
 # the summary's columns: (CSV field, heading, scale)
 SUMMARY_COLUMNS = [("plan_time", "plan time ms", 1e3), ("pipeline_time", "smoothing ms", 1e3),
-                   ("length", "length", 1), ("states", "states", 1),
+                   ("length", "length", 1), ("nodes", "nodes", 1),
                    ("key_waypoints", "key waypoints", 1),
                    ("inflection_points", "inflection pts", 1),
                    ("total_turning", "total turning rad", 1),
@@ -117,13 +117,14 @@ def median_ci(values: Sequence[float], level: float = 0.95
         return math.nan, None, None
     med = float(np.median(x))
     alpha = 1.0 - level
-    # largest l with P(B <= l - 1) <= alpha / 2, B ~ Binomial(n, 1/2)
-    l = 0
-    while l + 1 <= n // 2 and binom.cdf(l, n, 0.5) <= alpha / 2:
-        l += 1
-    if l == 0:
+    # the largest rank r with P(B <= r - 1) <= alpha / 2, B ~ Binomial(n, 1/2): then
+    # [x_(r), x_(n+1-r)] covers the median with probability 1 - 2 P(B <= r - 1) >= level
+    rank = 0
+    while rank + 1 <= n // 2 and binom.cdf(rank, n, 0.5) <= alpha / 2:
+        rank += 1
+    if rank == 0:
         return med, None, None
-    return med, float(x[l - 1]), float(x[n - l])
+    return med, float(x[rank - 1]), float(x[n - rank])
 
 
 def mean_ci(values: Sequence[float], level: float = 0.95) -> tuple[float, float, float]:

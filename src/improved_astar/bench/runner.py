@@ -19,7 +19,6 @@ for metres).
 
 from __future__ import annotations
 
-import math
 import os
 import tempfile
 import time
@@ -40,7 +39,7 @@ __all__ = ["METRICS", "run_job", "run_properties", "make_planner"]
 #: coordinates, grid)). The column in the database is ``<pipeline key>_<name>``.
 METRICS: dict[str, str] = {
     "length": "REAL",
-    "states": "INTEGER",
+    "nodes": "INTEGER",
     "key_waypoints": "INTEGER",
     "inflection_points": "INTEGER",
     "total_turning": "REAL",
@@ -60,7 +59,7 @@ def _metric_values(points: np.ndarray, grid) -> dict[str, float | int]:
 
     return {
         "length": float(m.path_length(points)),
-        "states": len(points),
+        "nodes": len(points),
         "key_waypoints": count(m.key_waypoints(points)),
         "inflection_points": count(m.inflection_points(points)),
         "total_turning": float(m.total_turning(points)),
@@ -281,18 +280,22 @@ def _benchmark(job: Job, problem: Problem, record: dict[str, Any]) -> None:
     record["log"] = add_run_properties(log, {f"geometric_{cfg.name}": [props]})
 
 
+def base_record(job: Job, error: str | None = None) -> dict[str, Any]:
+    """The record of a job that has not (successfully) run: ``status = "error"``."""
+    return {"job_id": job.job_id, "problem": job.problem, "family": job.problem,
+            "planner": job.planner_name, "planner_type": job.planner.get("type"),
+            "planner_params": dict(job.planner.get("params", {})), "seed": job.seed,
+            "time_limit": job.time_limit, "robot": job.robot,
+            "pipeline_names": list(job.pipeline_names), "status": "error", "error": error,
+            "ompl": {}, "pipelines": {}, "log": None, "wall_time": None}
+
+
 def run_job(job: Job | dict[str, Any]) -> dict[str, Any]:
     """Run one job; returns its result record (never raises, see the module docstring)."""
     if isinstance(job, dict):
         job = Job.from_dict(job)
     t0 = time.perf_counter()
-    record: dict[str, Any] = {
-        "job_id": job.job_id, "problem": job.problem, "family": job.problem,
-        "planner": job.planner_name, "planner_type": job.planner.get("type"),
-        "planner_params": dict(job.planner.get("params", {})), "seed": job.seed, "time_limit": job.time_limit, "robot": job.robot,
-        "pipeline_names": list(job.pipeline_names), "status": "error", "error": None,
-        "ompl": {}, "pipelines": {}, "log": None,
-    }
+    record = base_record(job)
     try:
         problem = load_problem(job.problem, data_dir=job.data_dir, paper_dir=job.paper_dir)
         record["family"] = problem.family
@@ -303,7 +306,3 @@ def run_job(job: Job | dict[str, Any]) -> dict[str, Any]:
         record["traceback"] = traceback.format_exc(limit=6)
     record["wall_time"] = time.perf_counter() - t0
     return record
-
-
-def is_finite(value) -> bool:
-    return value is not None and math.isfinite(float(value))
