@@ -201,12 +201,21 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--k", type=float, default=2.0)
     d.set_defaults(func=cmd_demo)
 
-    from .bench.cli import add_bench_arguments, run_bench  # light: its imports are lazy
+    from .bench.cli import (  # light: their imports are lazy
+        add_bench_arguments,
+        add_reproduce_arguments,
+        run_bench,
+        run_reproduce,
+    )
 
     b = sub.add_parser("bench", help="comparative benchmark: planners x pipelines through "
                                      "ompl.tools.Benchmark, results as Planner Arena database")
     add_bench_arguments(b)
     b.set_defaults(func=run_bench)
+    r = sub.add_parser("reproduce", help="the paper's Tables 1-2 and figures 3-6 next to ours, "
+                                         "plus 500 random maps per density with CIs")
+    add_reproduce_arguments(r)
+    r.set_defaults(func=run_reproduce)
     return parser
 
 

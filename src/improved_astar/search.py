@@ -34,6 +34,7 @@ Coordinates: cells are ``(x, y)`` with x = column, y = row; see :mod:`improved_a
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 import weakref
@@ -174,6 +175,15 @@ def _turn_costs(moves: np.ndarray, k: float) -> np.ndarray:
     out = np.zeros((len(moves) + 1, len(moves)))
     out[:-1] = k * pen
     return out
+
+
+@functools.lru_cache(maxsize=32)
+def _turn_tables(headings: int, k: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(_turn_costs, _turn_lower_bounds)`` per (headings, k), shared by every search (the
+    bounds take milliseconds in Python, more than a small search); never mutated."""
+    moves = lattice_moves(headings)
+    turn = _turn_costs(moves, k)
+    return turn, _turn_lower_bounds(moves, turn)
 
 
 def _turn_lower_bounds(moves: np.ndarray, turn: np.ndarray) -> np.ndarray:
@@ -429,8 +439,7 @@ class LatticeSearch:
         self._sweep = sweep[:, :, 1] * wp + sweep[:, :, 0]
         self._sweep_n = sweep_n
         self._lens = np.linalg.norm(moves, axis=1)
-        self._turn = _turn_costs(moves, self.k)
-        self._lb = _turn_lower_bounds(moves, self._turn)
+        self._turn, self._lb = _turn_tables(m, self.k)
 
         n_cells = self._free_any.shape[0]
         n_states = n_cells * (m + 1)

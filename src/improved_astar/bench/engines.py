@@ -61,8 +61,10 @@ _job_fn: Callable[[dict], dict] = _run
 def _init_worker(started, fn) -> None:
     global _started, _job_fn
     _started, _job_fn = started, fn
-    # a warm-up import so the first job's time is not spent importing
-    from . import runner  # noqa: F401
+    # import and compile now, so the first job's time is not spent on it
+    from .runner import warm_up
+
+    warm_up()
 
 
 def _announced(job_dict: dict[str, Any]) -> dict[str, Any]:

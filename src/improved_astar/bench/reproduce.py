@@ -235,6 +235,11 @@ def _random(rows) -> tuple[list[str], list[str]]:
     lines += ["", "Paired change against basic A* (raw), mean % [95 % interval] per map:", "",
               "| density | path | length % | key waypoints % | inflections % |",
               "|---|---|---|---|---|"]
+    lines.append("")
+    lines.append("(A smoothed curve has no discrete turns: its waypoint counts are its sample "
+                 "points, so they are compared only for raw paths.)")
+    from .report import mean_ci
+
     claims = []
     for d in DENSITIES:
         fam = f"random:20x20:{d:g}"
@@ -243,17 +248,19 @@ def _random(rows) -> tuple[list[str], list[str]]:
                       ("improved_k2_exact", "none"), ("improved_k2_exact", "rk4")):
             ch = {f: _paired(rs, ("astar", "none"), other, f)
                   for f in ("length", "key_waypoints", "inflection_points")}
-            lines.append(f"| {d:.0%} | {' + '.join(other)} | {_mci(ch['length'])} | "
-                         f"{_mci(ch['key_waypoints'])} | {_mci(ch['inflection_points'])} |")
-            if other == ("improved_k2_paper", "rk4"):
-                from .report import mean_ci
-
-                ml, _, hl = mean_ci(ch["length"])
-                mk, _, hk = mean_ci(ch["key_waypoints"])
-                claims.append(f"- {d:.0%} random maps, improved (paper mode) + RK4 against "
-                              f"basic A*: length {_f(ml)} % (paper: -3.68 % on its one 20 % "
-                              f"map): {_verdict(hl < 0)}; key waypoints {_f(mk)} % (paper: "
-                              f"-37.50 % nodes): {_verdict(hk < 0)}.")
+            raw = other[1] == "none"
+            lines.insert(-2, f"| {d:.0%} | {' + '.join(other)} | {_mci(ch['length'])} | "
+                             f"{_mci(ch['key_waypoints']) if raw else 'n/a'} | "
+                             f"{_mci(ch['inflection_points']) if raw else 'n/a'} |")
+        for mode in ("paper", "exact"):
+            ml, _, hl = mean_ci(_paired(rs, ("astar", "none"), (f"improved_k2_{mode}", "rk4"),
+                                        "length"))
+            mk, _, hk = mean_ci(_paired(rs, ("astar", "none"), (f"improved_k2_{mode}", "none"),
+                                        "key_waypoints"))
+            claims.append(f"- {d:.0%} random maps, improved ({mode} mode) + RK4 against "
+                          f"basic A*: length {_f(ml)} % (paper: -3.68 % on its one 20 % map): "
+                          f"{_verdict(hl < 0)}; key waypoints of the improved path "
+                          f"{_f(mk)} % (paper: -37.50 % nodes): {_verdict(hk < 0)}.")
     return lines, claims
 
 

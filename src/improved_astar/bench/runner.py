@@ -280,6 +280,26 @@ def _benchmark(job: Job, problem: Problem, record: dict[str, Any]) -> None:
     record["log"] = add_run_properties(log, {f"geometric_{cfg.name}": [props]})
 
 
+_warmed = False
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) every search kernel once per process, so that no
+    run's measured time includes compilation."""
+    global _warmed
+    if _warmed:
+        return
+    from ..maps import GridMap
+    from ..search import plan
+
+    tiny = GridMap(np.zeros((4, 4), bool))
+    for kw in ({"method": "astar"}, {"method": "theta*"},
+               {"method": "improved", "mode": "paper"}, {"method": "improved", "mode": "exact"}):
+        for heuristic in ("octile", "euclidean"):
+            plan(tiny, (0, 0), (3, 2), heuristic=heuristic, **kw)
+    _warmed = True
+
+
 def base_record(job: Job, error: str | None = None) -> dict[str, Any]:
     """The record of a job that has not (successfully) run: ``status = "error"``."""
     return {"job_id": job.job_id, "problem": job.problem, "family": job.problem,
@@ -294,9 +314,10 @@ def run_job(job: Job | dict[str, Any]) -> dict[str, Any]:
     """Run one job; returns its result record (never raises, see the module docstring)."""
     if isinstance(job, dict):
         job = Job.from_dict(job)
-    t0 = time.perf_counter()
     record = base_record(job)
+    t0 = time.perf_counter()
     try:
+        warm_up()
         problem = load_problem(job.problem, data_dir=job.data_dir, paper_dir=job.paper_dir)
         record["family"] = problem.family
         _benchmark(job, problem, record)

@@ -1,0 +1,214 @@
+"""Kernel-level checks of the speed-ups in ``_kernels.py``: each fast path against a plain one.
+
+* jump point search (basic A*, no corner cutting) against plain A* over every cell;
+* the heap (bottom-up deletion) against sorting;
+* the fast stack and the resumable flush of the heading lattice (chunked runs = one run);
+* the dominance table and the 8-heading sector shortcut of the turn lower bound.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numpy as np
+import pytest
+from numba import njit
+
+from improved_astar import _kernels as K
+from improved_astar.maps import GridMap
+from improved_astar.search import LatticeSearch, _turn_costs, lattice_moves
+
+
+def padded(occ):
+    free = np.pad((~occ).astype(np.uint8), K.PAD, constant_values=0)
+    return free.ravel(), free.shape[1]
+
+
+def flat_index(x, y, wp):
+    return (y + K.PAD) * wp + x + K.PAD
+
+
+def random_problems(n, seed, max_side=28):
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        h, w = rng.integers(1, max_side, 2)
+        occ = rng.random((h, w)) < rng.choice([0.0, 0.1, 0.25, 0.4, 0.55])
+        free = np.argwhere(~occ)
+        if len(free) == 0:
+            continue
+        (sy, sx), (gy, gx) = free[rng.integers(len(free))], free[rng.integers(len(free))]
+        out.append((occ, (int(sx), int(sy)), (int(gx), int(gy))))
+    return out
+
+
+def plain_dijkstra(occ, start, goal, corner_cutting):
+    """Textbook Dijkstra over the 8-connected grid (independent of the kernels)."""
+    h, w = occ.shape
+    dist = {start: 0.0}
+    pq = [(0.0, start)]
+    done = set()
+    while pq:
+        d, (x, y) = heapq.heappop(pq)
+        if (x, y) in done:
+            continue
+        done.add((x, y))
+        if (x, y) == goal:
+            return d
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                nx, ny = x + dx, y + dy
+                if (dx, dy) == (0, 0) or not (0 <= nx < w and 0 <= ny < h) or occ[ny, nx]:
+                    continue
+                if dx and dy and not corner_cutting and (occ[y, nx] or occ[ny, x]):
+                    continue
+                nd = d + math.hypot(dx, dy)
+                if nd < dist.get((nx, ny), math.inf):
+                    dist[(nx, ny)] = nd
+                    heapq.heappush(pq, (nd, (nx, ny)))
+    return math.inf
+
+
+def check_path(flat, wp, idx, start, goal, corner_cutting):
+    assert idx[0] == start and idx[-1] == goal
+    length = 0.0
+    for u, v in zip(idx[:-1], idx[1:]):
+        dx, dy = v % wp - u % wp, v // wp - u // wp
+        assert max(abs(dx), abs(dy)) == 1 and flat[v]
+        if dx and dy and not corner_cutting:
+            assert flat[u + dx] and flat[u + dy * wp]
+        length += math.hypot(dx, dy)
+    return length
+
+
+@pytest.mark.parametrize("heuristic", [0, 1])  # octile, euclidean
+def test_jump_point_search_equals_plain_astar(heuristic):
+    unreachable = 0
+    for occ, (sx, sy), (gx, gy) in random_problems(600, seed=heuristic):
+        flat, wp = padded(occ)
+        s, t = flat_index(sx, sy, wp), flat_index(gx, gy, wp)
+        p_a, c_a, _ = K.astar_cells(flat, wp, s, t, False, heuristic)
+        p_j, c_j, _ = K.astar_jps(flat, wp, s, t, heuristic)
+        assert (len(p_a) == 0) == (len(p_j) == 0)
+        if len(p_a) == 0:
+            unreachable += 1
+            assert c_j == math.inf
+            continue
+        assert c_j == pytest.approx(c_a, abs=1e-9)
+        assert check_path(flat, wp, p_j, s, t, False) == pytest.approx(c_j, abs=1e-9)
+    assert 0 < unreachable < 300  # both kinds of problem were exercised
+
+
+@pytest.mark.parametrize("corner_cutting", [False, True])
+def test_plain_astar_with_fast_stack_equals_dijkstra(corner_cutting):
+    for occ, start, goal in random_problems(150, seed=10 + corner_cutting, max_side=16):
+        flat, wp = padded(occ)
+        s, t = flat_index(*start, wp), flat_index(*goal, wp)
+        idx, cost, _ = K.astar_cells(flat, wp, s, t, corner_cutting, 0)
+        ref = plain_dijkstra(occ, start, goal, corner_cutting)
+        if ref == math.inf:
+            assert len(idx) == 0
+        else:
+            assert cost == pytest.approx(ref, abs=1e-9)
+            assert check_path(flat, wp, idx, s, t, corner_cutting) == pytest.approx(ref,
+                                                                                     abs=1e-9)
+
+
+def test_jps_on_open_and_walled_grids():
+    # an empty grid: one diagonal run then one straight run
+    occ = np.zeros((40, 60), bool)
+    flat, wp = padded(occ)
+    idx, cost, exp = K.astar_jps(flat, wp, flat_index(0, 0, wp), flat_index(59, 10, wp), 0)
+    assert cost == pytest.approx(49 + 10 * math.sqrt(2))
+    assert len(idx) == 60 and exp <= 5
+    # a wall with one gap forces the path through it
+    occ[:, 30] = True
+    occ[35, 30] = False
+    flat, wp = padded(occ)
+    idx, cost, _ = K.astar_jps(flat, wp, flat_index(0, 0, wp), flat_index(59, 0, wp), 0)
+    assert cost == pytest.approx(plain_dijkstra(occ, (0, 0), (59, 0), False))
+    assert flat_index(30, 35, wp) in idx
+
+
+@njit
+def _heap_sort(keys, ties):
+    h = np.empty((4, 3), np.float64)  # tiny: the growth path runs too
+    n = 0
+    for i in range(keys.shape[0]):
+        h, n = K._push(h, n, keys[i], ties[i], i)
+    out = np.empty(keys.shape[0], np.int64)
+    for i in range(keys.shape[0]):
+        v, _, _, n = K._pop(h, n)
+        out[i] = v
+    return out
+
+
+def test_heap_pops_in_key_then_tie_order():
+    rng = np.random.default_rng(4)
+    for size in (1, 2, 3, 17, 2000):
+        keys = rng.integers(0, 30, size).astype(float)  # many equal keys: the tie decides
+        ties = rng.permutation(size).astype(float)
+        order = _heap_sort(keys, ties)
+        assert list(order) == sorted(range(size), key=lambda i: (keys[i], ties[i]))
+
+
+@pytest.mark.parametrize("k", [0.0, 2.0, 10.0])
+def test_lattice_in_chunks_equals_one_run(k):
+    """Chunked runs stop mid-way with states on the fast stack; they must go back into the
+    open list intact, so the chunked search finds the same optimum."""
+    rng = np.random.default_rng(int(k))
+    for _ in range(20):
+        occ = rng.random((24, 24)) < 0.25
+        occ[0, 0] = occ[23, 23] = False
+        grid = GridMap(occ)
+        whole = LatticeSearch(grid.free[None], [(23, 23)], k=k)
+        whole.add_start(0, 0)
+        status = whole.run()
+        chunked = LatticeSearch(grid.free[None], [(23, 23)], k=k)
+        chunked.add_start(0, 0)
+        calls = 0
+        while chunked.run(max_expansions=7) == "running":
+            calls += 1
+        assert chunked.run() == status
+        a, b = whole.result(), chunked.result()
+        assert a.found == b.found
+        if a.found:
+            assert calls > 3
+            assert b.cost == pytest.approx(a.cost, abs=1e-9)
+
+
+def test_dominance_table():
+    for headings in (8, 16):
+        turn = _turn_costs(lattice_moves(headings), 2.0)
+        dom = K._dominance(turn)
+        m = headings
+        assert np.allclose(np.diag(dom), 0.0)
+        # at least the direct turn b -> a, and more where two small turns beat one big one
+        assert np.all(dom[:m, :m] >= turn[:m, :m] - 1e-12)
+        assert dom[1, 0] > turn[1, 0] + 1.0
+        # the no-heading row turns for free, so it dominates every heading at no cost
+        assert np.all(dom[m, :m] <= 0.0)
+
+
+def test_turn_lower_bound_sector_shortcut_equals_generic_rule():
+    moves = lattice_moves(8)
+    mdx, mdy = np.ascontiguousarray(moves[:, 0]), np.ascontiguousarray(moves[:, 1])
+    lb = np.arange(9 * 16, dtype=float).reshape(9, 16)
+
+    def generic(a, dx, dy):
+        if dx == 0 and dy == 0:
+            return 0.0
+        for j in range(8):
+            c = mdx[j] * dy - mdy[j] * dx
+            if c == 0 and mdx[j] * dx + mdy[j] * dy > 0:
+                return lb[a, 2 * j]
+            jn = (j + 1) % 8
+            if c > 0 and mdx[jn] * dy - mdy[jn] * dx < 0:
+                return lb[a, 2 * j + 1]
+        raise AssertionError
+
+    for a in range(9):
+        for dx in range(-6, 7):
+            for dy in range(-6, 7):
+                assert K.turn_lower_bound(lb, a, dx, dy, mdx, mdy) == generic(a, dx, dy)
