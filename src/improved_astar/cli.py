@@ -44,6 +44,7 @@ def _run_methods(grid: GridMap, start, goal, args) -> list[tuple[str, PlanResult
 
 _COLUMNS = [("length", "length", "{:.2f}"), ("nodes", "nodes", "{:d}"),
             ("key_waypoints", "key pts", "{:d}"), ("inflection_points", "inflect", "{:d}"),
+            ("curvature_sign_changes", "sign chg", "{:d}"),
             ("total_turning_deg", "turn[deg]", "{:.0f}"),
             ("max_curvature", "max curv", "{:.2f}"), ("min_clearance", "clearance", "{:.2f}"),
             ("smoothness", "smooth", "{:.3f}")]

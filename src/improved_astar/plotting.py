@@ -68,7 +68,7 @@ def plot_paths(grid: GridMap, paths: Mapping[str, np.ndarray], *, start=None, go
     if title:
         ax.set_title(title)
     if paths:
-        ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, borderaxespad=0)
     return fig
 
 

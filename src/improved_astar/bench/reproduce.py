@@ -232,9 +232,9 @@ def _random(rows) -> tuple[list[str], list[str]]:
                         "Mean [95 % t-interval] over the maps (one run each; the grid "
                         "searches are deterministic). `free`: paths exactly collision-free as "
                         "continuous curves.")
-    lines += ["", "Paired change against basic A* (raw), mean % [95 % interval] per map:", "",
-              "| density | path | length % | key waypoints % | inflections % |",
-              "|---|---|---|---|---|"]
+    lines += ["", "Paired change per map, mean % [95 % interval]:", "",
+              "| density | path | against | length % | key waypoints % | inflections % |",
+              "|---|---|---|---|---|---|"]
     lines.append("")
     lines.append("(A smoothed curve has no discrete turns: its waypoint counts are its sample "
                  "points, so they are compared only for raw paths.)")
@@ -244,12 +244,18 @@ def _random(rows) -> tuple[list[str], list[str]]:
     for d in DENSITIES:
         fam = f"random:20x20:{d:g}"
         rs = [r for r in rows if r["family"] == fam]
-        for other in (("improved_k2_paper", "none"), ("improved_k2_paper", "rk4"),
-                      ("improved_k2_exact", "none"), ("improved_k2_exact", "rk4")):
-            ch = {f: _paired(rs, ("astar", "none"), other, f)
+        for base, other in ((("astar", "none"), ("improved_k2_paper", "none")),
+                            (("astar", "none"), ("improved_k2_paper", "rk4")),
+                            (("astar", "none"), ("improved_k2_exact", "none")),
+                            (("astar", "none"), ("improved_k2_exact", "rk4")),
+                            (("astar", "none"), ("astar", "rk4")),
+                            (("astar", "rk4"), ("improved_k2_paper", "rk4")),
+                            (("astar", "rk4"), ("improved_k2_exact", "rk4"))):
+            ch = {f: _paired(rs, base, other, f)
                   for f in ("length", "key_waypoints", "inflection_points")}
             raw = other[1] == "none"
-            lines.insert(-2, f"| {d:.0%} | {' + '.join(other)} | {_mci(ch['length'])} | "
+            lines.insert(-2, f"| {d:.0%} | {' + '.join(other)} | {' + '.join(base)} | "
+                             f"{_mci(ch['length'])} | "
                              f"{_mci(ch['key_waypoints']) if raw else 'n/a'} | "
                              f"{_mci(ch['inflection_points']) if raw else 'n/a'} |")
         for mode in ("paper", "exact"):
@@ -261,6 +267,13 @@ def _random(rows) -> tuple[list[str], list[str]]:
                           f"basic A*: length {_f(ml)} % (paper: -3.68 % on its one 20 % map): "
                           f"{_verdict(hl < 0)}; key waypoints of the improved path "
                           f"{_f(mk)} % (paper: -37.50 % nodes): {_verdict(hk < 0)}.")
+            # what the paper does not separate: the smoother alone shortens basic A* too
+            fair = mean_ci(_paired(rs, ("astar", "rk4"), (f"improved_k2_{mode}", "rk4"),
+                                   "length"))
+            claims.append(f"  - not in the paper: against basic A* *also smoothed with RK4*, "
+                          f"the improved ({mode}) + RK4 length changes by {_f(fair[0])} % "
+                          f"[{_f(fair[1])}, {_f(fair[2])}]: the shortening comes from the "
+                          f"smoother, the penalty's gain is the fewer turns.")
     return lines, claims
 
 
