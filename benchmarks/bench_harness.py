@@ -12,6 +12,7 @@ and "steady" from the first result to the last (start-up excluded, the rate a lo
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import tempfile
@@ -57,7 +58,8 @@ def main() -> None:
     jobs = make_jobs([f"random:20x20:0.3:{i}" for i in range(1, args.maps + 1)], planners,
                      pipelines, time_limit=1.0)
     print(f"grid-only sweep: {len(jobs)} runs ({args.maps} maps x {len(planners)} planners), "
-          f"{args.repeats} repeats, median")
+          f"{args.repeats} repeats, median; {os.cpu_count()} CPUs, load average "
+          f"{os.getloadavg()[0]:.2f} at start (other processes take cores from the workers)")
     results = {}
     for workers in (1, 2):
         rates = [measure(jobs, workers) for _ in range(args.repeats)]

@@ -8,9 +8,9 @@ goal in opposite corners. For every map and repeat each method runs once on the 
 turn; the table shows median wall time of the whole call (pyastar2d's Python wrapper and our
 ``plan`` validation included) and the median over repeats of time / pyastar2d's time.
 
-``astar`` caches per-map data on the GridMap (the padded grid, and for JPS the jump tables):
-``astar (1st)`` times the first query on a fresh GridMap object (building that data included),
-``astar`` a repeat query on the same map.
+``plan`` caches one thing per map, the padded free mask: ``astar (1st)`` times a query on a
+fresh GridMap object (padding included), every other row a repeat query on the same map.
+Basic A* runs as jump point search (no per-map tables); its expansions are jump points.
 
 "opt?" compares the returned path length with the octile optimum under the no-corner-cutting
 rule (the MovingAI rule), computed independently by scipy's Dijkstra. pyastar2d charges a
@@ -196,7 +196,7 @@ def print_table(rows):
               f"{opt_s}{ok}")
 
 
-# -- small maps and the fresh process ----------------------------------------------------------------
+# -- small maps and the fresh process -------------------------------------------------------
 SMALL_METHODS = {
     "astar": dict(method="astar"),
     "paper k=2": dict(method="improved", mode="paper", k=2.0),
@@ -206,17 +206,16 @@ SMALL_METHODS = {
 
 
 def small_maps():
+    """The paper's four 20 x 20 maps shipped in examples/maps (paper.scen: start, goal)."""
+    from improved_astar.maps import load_map
+    from improved_astar.scenarios import load_scenarios
+    folder = REPO / "examples" / "maps"
     maps = []
-    for p in sorted((REPO / "examples" / "maps").glob("*.map")):
-        from improved_astar.maps import load_map
-        g = load_map(p)
-        free = np.argwhere(g.free)  # (y, x)
-        start = (int(free[0, 1]), int(free[0, 0]))
-        goal = (int(free[-1, 1]), int(free[-1, 0]))
-        maps.append((p.stem, g, start, goal))
-    if not maps:
-        occ = random_map(20, 7)
-        maps.append(("random20 20x20", GridMap(occ), (0, 0), (19, 19)))
+    if (folder / "paper.scen").exists():
+        for s in load_scenarios(folder / "paper.scen"):
+            maps.append((Path(s.map_name).stem, load_map(folder / s.map_name), s.start, s.goal))
+    if not maps:  # not shipped (yet): one random 20 % map
+        maps.append(("random20 (generated)", GridMap(random_map(20, 7)), (0, 0), (19, 19)))
     return maps
 
 
@@ -272,7 +271,7 @@ def main() -> None:
     ap.add_argument("--methods", default=",".join(METHODS),
                     help="comma-separated subset of: " + ", ".join(METHODS))
     args = ap.parse_args()
-    repeats = args.repeats or (1 if args.quick else 3)
+    repeats = args.repeats or (1 if args.quick else 5)
     methods = [m for m in METHODS if m in args.methods.split(",")]
     if "pyastar2d" not in methods:
         methods.insert(0, "pyastar2d")
@@ -288,8 +287,8 @@ def main() -> None:
     print(f"grid search, start/goal in opposite corners, medians of {repeats} "
           f"(ratio = time / pyastar2d time, same map, same repeat)")
     print_table(rows)
-    print("pyastar2d charges a diagonal step 1 (like a straight one): its paths are not "
-          "octile-optimal.")
+    print("pyastar2d charges a diagonal step 1 (like a straight one) and cuts corners: its paths "
+          "are not octile-optimal (shorter than the no-corner-cutting optimum, as measured).")
     print("\nwarm, 20 x 20 (median of 200):")
     print("\n".join(bench_small(200)))
     print("\nfresh process, warm numba cache:")

@@ -212,3 +212,86 @@ def test_turn_lower_bound_sector_shortcut_equals_generic_rule():
         for dx in range(-6, 7):
             for dy in range(-6, 7):
                 assert K.turn_lower_bound(lb, a, dx, dy, mdx, mdy) == generic(a, dx, dy)
+
+
+def _multi_lattice_dijkstra(occ, moves, starts, goals, k, corner_cutting):
+    """Plain Dijkstra over (cell, incoming heading) from several (x, y, heading) starts to the
+    nearest of several goal cells; one layer (no per-heading validity)."""
+    h, w = occ.shape
+    unit = moves / np.linalg.norm(moves, axis=1)[:, None]
+    straight = 2 * math.exp(-1.0) - 1
+
+    def penalty(a, j):
+        if a < 0:
+            return 0.0
+        c = float(np.clip(unit[a] @ unit[j], -1, 1))
+        if math.isclose(c, 1.0):
+            return 0.0
+        return k * ((2 * math.exp(-c) - 1 if c > 0 else 1 - c) - straight)
+
+    def free(x, y):
+        return 0 <= x < w and 0 <= y < h and not occ[y, x]
+
+    def swept(dx, dy):
+        if abs(dx) == 1 and abs(dy) == 1:
+            return [] if corner_cutting else [(dx, 0), (0, dy)]
+        if abs(dx) == 2:
+            return [(dx // 2, 0), (dx // 2, dy)]
+        if abs(dy) == 2:
+            return [(0, dy // 2), (dx, dy // 2)]
+        return []
+
+    dist = {s: 0.0 for s in starts}
+    pq = [(0.0, s) for s in starts]
+    heapq.heapify(pq)
+    goal_set = {tuple(g) for g in goals}
+    while pq:
+        d, (x, y, a) = heapq.heappop(pq)
+        if (x, y) in goal_set:
+            return d
+        if d > dist[(x, y, a)]:
+            continue
+        for j, (dx, dy) in enumerate(moves):
+            if not free(x + dx, y + dy) or not all(free(x + sx, y + sy)
+                                                   for sx, sy in swept(dx, dy)):
+                continue
+            nd = d + math.hypot(dx, dy) + penalty(a, j)
+            key = (x + dx, y + dy, j)
+            if nd < dist.get(key, math.inf) - 1e-12:
+                dist[key] = nd
+                heapq.heappush(pq, (nd, key))
+    return math.inf
+
+
+@pytest.mark.parametrize("headings", [8, 16])
+def test_dominance_pruning_keeps_lattice_optimal_with_many_starts_and_goals(headings):
+    """Starts with and without an incoming heading and several goals (no turn lower bound):
+    the pruned lattice search still finds the Dijkstra optimum."""
+    rng = np.random.default_rng(headings)
+    moves = lattice_moves(headings)
+    checked = 0
+    for trial in range(60):
+        size = int(rng.integers(5, 13))
+        occ = rng.random((size, size)) < 0.25
+        free = np.argwhere(~occ)
+        if len(free) < 4:
+            continue
+        picks = free[rng.choice(len(free), 4, replace=False)]
+        starts = [(int(picks[0, 1]), int(picks[0, 0]), -1),
+                  (int(picks[1, 1]), int(picks[1, 0]), int(rng.integers(headings)))]
+        goals = [(int(p[1]), int(p[0])) for p in picks[2:]]
+        k = float(rng.choice([0.0, 0.1, 1.0, 2.0, 5.0, 10.0]))
+        cut = bool(trial % 2)
+        search = LatticeSearch(~occ[None], goals, headings=headings, k=k,
+                               diagonal="corner-cutting" if cut else "no-corner-cutting")
+        for x, y, a in starts:
+            search.add_start(x, y, a)
+        search.run()
+        res = search.result()
+        ref = _multi_lattice_dijkstra(occ, moves, starts, goals, k, cut)
+        if ref == math.inf:
+            assert not res.found
+        else:
+            assert res.found and res.cost == pytest.approx(ref, abs=1e-9)
+            checked += 1
+    assert checked > 30

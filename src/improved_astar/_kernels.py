@@ -11,6 +11,16 @@ neighbour lookups need no bounds checks, and cell ``(x, y)`` of the map is flat 
 Priority queues are binary heaps over parallel arrays ordered by ``(key, tie)``
 lexicographically; they grow by doubling, so every push returns the (possibly new) arrays.
 Duplicates are pushed instead of decreasing keys; stale entries are skipped when popped.
+
+Speed notes (measured with ``benchmarks/bench_search.py``): basic A* without corner cutting
+runs as jump point search; the heap deletes bottom-up with branch-free comparisons; A* with a
+consistent heuristic sends successors whose f equals the current one to a LIFO stack instead
+of the heap; paper mode keeps its best new entry out of the heap while it is the next pop
+(exact order kept); the lattice prunes dominated (cell, heading) states. Tried and dropped
+because they did not pay here: JPS+ jump tables per map (the lookups cost what the scans
+cost on random maps, plus ~70 ms per 1000 x 1000 map to build), records instead of parallel
+arrays, transparent huge pages and int32 parents for the lattice arrays, a 4-ary heap, and
+the paper-mode held entry in JPS.
 """
 
 from __future__ import annotations
@@ -436,9 +446,23 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, k):
             kpen[a, m] = k * _angle_cost(cos_t)
     arrive = np.empty(n, np.uint8)  # move index into each node (its parent -> it), 8 = start
     arrive[start] = 8
+    # _HELD: the best entry pushed by the last expansion waits outside the heap; it is the
+    # next pop whenever it beats the heap's top (often: going straight on lowers F), which
+    # saves its push and pop. (F, seq) is a strict total order, so the pops are unchanged.
+    held = -1
+    held_f = 0.0
+    held_seq = 0.0
     expansions = 0
-    while hn > 0:
-        v, key, tie, hn = _pop(heap, hn)
+    while hn > 0 or held >= 0:
+        if held >= 0 and (hn == 0 or _less(held_f, held_seq, heap[0, 0], heap[0, 1])):
+            v = held
+            tie = held_seq
+            held = -1
+        else:
+            if held >= 0:
+                heap, hn = _push(heap, hn, held_f, held_seq, held)
+                held = -1
+            v, key, tie, hn = _pop(heap, hn)
         if state[v] == CLOSED or tie != stamp[v]:
             continue
         state[v] = CLOSED
@@ -467,7 +491,13 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, k):
                 f = ng + _heuristic(heuristic, vx + _DX8[m] - gx, vy + _DY8[m] - gy) + kpen[a, m]
                 seq += 1.0
                 stamp[u] = seq
-                heap, hn = _push(heap, hn, f, seq, u)
+                if held < 0:
+                    held, held_f, held_seq = u, f, seq
+                elif f < held_f:  # a later push only wins on a strictly smaller F
+                    heap, hn = _push(heap, hn, held_f, held_seq, held)
+                    held, held_f, held_seq = u, f, seq
+                else:
+                    heap, hn = _push(heap, hn, f, seq, u)
     return np.empty(0, np.int64), INF, expansions
 
 
@@ -617,6 +647,11 @@ def backward_distance(cell, bstate, bg, bheap, counters, free_any, wp, offs, mdx
 @njit(cache=True)
 def turn_lower_bound(lb, a, dx, dy, mdx, mdy):
     """Admissible turn cost to go: table lookup by the sector of displacement (dx, dy)."""
+    return _turn_lb(lb, a, dx, dy, mdx, mdy)
+
+
+@njit(cache=True, inline="always")
+def _turn_lb(lb, a, dx, dy, mdx, mdy):
     if dx == 0 and dy == 0:
         return 0.0
     m_count = mdx.shape[0]
@@ -654,6 +689,11 @@ def lattice_run(max_expansions,
     ``heading == M`` marks a start with no incoming heading. Cost of move j after heading a:
     ``lens[j] + turn[a, j]``. Heuristic: exact 2-D distance to the goal (backward search) plus
     the turn lower bound ``lb`` (zero unless ``use_turn_lb``). Ties on f go to larger g.
+    Successors with f equal to the one expanded skip the heap (_FAST_STACK). Without
+    per-heading layers, a state is dropped (at its push and at its expansion) when a closed
+    state of the same cell dominates it: ``g[b] + dom[b, a] <= g[a]`` (:func:`_dominance`),
+    i.e. heading b reaches every continuation at no greater cost. Dropped states still count
+    as expansions when they are closed.
 
     ``counters``: [heap size, backward heap size, expansions, backward expansions,
     goal state, best state]; ``best_dist[0]``: octile distance from the best state's cell to
@@ -763,8 +803,7 @@ def lattice_run(max_expansions,
                 # the closest approach for the approximate solution.
                 h = d2
                 if use_turn_lb and d2 != INF:
-                    h += turn_lower_bound(lb, j, goal_x - cx - mdx[j], goal_y - cy - mdy[j],
-                                          mdx, mdy)
+                    h += _turn_lb(lb, j, goal_x - cx - mdx[j], goal_y - cy - mdy[j], mdx, mdy)
                 g[t] = ng
                 parent[t] = s
                 state[t] = OPEN

@@ -104,3 +104,16 @@ def test_fcl_circle_robot_with_an_ompl_planner():
     expected = field.distance(np.asarray(raw["path"])).mean() - 0.2
     assert expected > 0
     assert float(rec["ompl"]["solution clearance REAL"]) == pytest.approx(expected, abs=1e-4)
+
+
+def test_lattice_planner_runs_through_the_benchmark():
+    from improved_astar.bench.configs import load_planner
+
+    cfg = load_planner(PLANNERS / "improved_lattice_k2.toml")
+    rec = run_job(job(cfg))
+    assert rec["status"] == "ok" and rec["ompl"]["status ENUM"] == "6", rec["error"]
+    raw = rec["pipelines"]["none"]
+    assert raw["valid"] and rec["ompl"]["correct solution BOOLEAN"] == "1"
+    p = load_problem(PROBLEM)
+    assert np.allclose(raw["path"][0], np.add(p.start, 0.5))
+    assert np.allclose(raw["path"][-1], np.add(p.goal, 0.5))

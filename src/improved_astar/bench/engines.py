@@ -4,9 +4,9 @@ in completion order; the sweep puts them back in job order, so the database is t
 whichever engine ran them.
 
 A worker process that dies (a crash inside a compiled library) does not stop the sweep: the
-local engine knows which jobs were running at that moment (workers announce each job before
-starting it), runs each of them again alone, records the one that kills its worker again as
-failed, and resubmits the jobs that never started.
+local engine knows which jobs were running at that moment (each worker marks its current job
+in shared memory), runs each of them again alone, records the one that kills its worker again
+as failed, and resubmits the jobs that never started.
 """
 
 from __future__ import annotations
@@ -54,22 +54,32 @@ class InProcessEngine:
 
 
 # -- local worker processes ----------------------------------------------------------------
-_started: Any = None  # the worker's queue of "job started" notices
+# Each worker owns one slot of a shared array and writes there the index of the job it is
+# running (-1 when idle): plain shared memory, so the notice is there even if the worker dies
+# in the middle of the job, and nothing can block (a pipe of notices would fill up unless
+# drained).
+_slots: Any = None
+_slot = -1
 _job_fn: Callable[[dict], dict] = _run
 
 
-def _init_worker(started, fn) -> None:
-    global _started, _job_fn
-    _started, _job_fn = started, fn
+def _init_worker(slots, counter, fn) -> None:
+    global _slots, _slot, _job_fn
+    with counter.get_lock():
+        _slot = counter.value
+        counter.value += 1
+    _slots, _job_fn = slots, fn
     # import and compile now, so the first job's time is not spent on it
     from .runner import warm_up
 
     warm_up()
 
 
-def _announced(job_dict: dict[str, Any]) -> dict[str, Any]:
-    _started.put(Job.from_dict(job_dict).job_id)
-    return _job_fn(job_dict)
+def _announced(index: int, job_dict: dict[str, Any]) -> dict[str, Any]:
+    _slots[_slot] = index
+    record = _job_fn(job_dict)
+    _slots[_slot] = -1
+    return record
 
 
 class ProcessEngine:
@@ -82,43 +92,32 @@ class ProcessEngine:
         self._ctx = mp.get_context("spawn")
         self._pool: ProcessPoolExecutor | None = None
 
-    def _new_pool(self, workers: int):
-        # SimpleQueue writes synchronously: a notice is in the pipe before the job starts,
-        # even if the worker dies right after (a Queue's feeder thread might not get to it)
-        started = self._ctx.SimpleQueue()
-        pool = ProcessPoolExecutor(workers, mp_context=self._ctx, initializer=_init_worker,
-                                   initargs=(started, self._fn))
-        return pool, started
-
     def _batch(self, jobs: list[Job], workers: int) -> Iterator[tuple[Job, dict | None, bool]]:
-        """Yield ``(job, record, None)`` for finished jobs and ``(job, None, was_running)``
+        """Yield ``(job, record, False)`` for finished jobs and ``(job, None, was_running)``
         for jobs lost to a dead worker."""
-        pool, started = self._new_pool(workers)
+        slots = self._ctx.Array("q", [-1] * workers, lock=False)
+        counter = self._ctx.Value("i", 0)
+        pool = ProcessPoolExecutor(workers, mp_context=self._ctx, initializer=_init_worker,
+                                   initargs=(slots, counter, self._fn))
         self._pool = pool
         try:
-            futures = {pool.submit(_announced, j.to_dict()): j for j in jobs}
-            lost: list[Job] = []
+            futures = {pool.submit(_announced, i, j.to_dict()): (i, j)
+                       for i, j in enumerate(jobs)}
+            lost: list[tuple[int, Job]] = []
             for fut in as_completed(futures):
-                job = futures[fut]
+                index, job = futures[fut]
                 try:
                     record = fut.result()
                 except BrokenProcessPool:
-                    lost.append(job)
+                    lost.append((index, job))
                     continue
                 yield job, record, False
-            if lost:
-                began = set()
-                try:
-                    while not started.empty():
-                        began.add(started.get())
-                except (OSError, EOFError):
-                    pass
-                for job in lost:
-                    yield job, None, job.job_id in began
+            running = {v for v in slots if v >= 0}
+            for index, job in lost:
+                yield job, None, index in running
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
-            started.close()
 
     def run(self, jobs: Iterable[Job]) -> Iterator[Result]:
         todo = list(jobs)

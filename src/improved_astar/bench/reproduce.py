@@ -116,7 +116,8 @@ def _mci(vals, digits=2, scale=1.0) -> str:
 
 
 def _verdict(ok: bool) -> str:
-    return "agrees" if ok else "**differs**"
+    """The direction of an effect (the maps differ, so sizes are not expected to match)."""
+    return "direction agrees" if ok else "**direction differs**"
 
 
 # -- tables ---------------------------------------------------------------------------------
@@ -270,10 +271,15 @@ def _random(rows) -> tuple[list[str], list[str]]:
             # what the paper does not separate: the smoother alone shortens basic A* too
             fair = mean_ci(_paired(rs, ("astar", "rk4"), (f"improved_k2_{mode}", "rk4"),
                                    "length"))
+            if fair[1] > 0:
+                reading = ("longer, so the shortening is the smoother's, not the penalty's")
+            elif fair[2] < 0:
+                reading = "shorter: the penalty adds to the smoother's shortening"
+            else:
+                reading = "no clear difference: the shortening is the smoother's"
             claims.append(f"  - not in the paper: against basic A* *also smoothed with RK4*, "
                           f"the improved ({mode}) + RK4 length changes by {_f(fair[0])} % "
-                          f"[{_f(fair[1])}, {_f(fair[2])}]: the shortening comes from the "
-                          f"smoother, the penalty's gain is the fewer turns.")
+                          f"[{_f(fair[1])}, {_f(fair[2])}]: {reading}.")
     return lines, claims
 
 
