@@ -17,7 +17,9 @@ built deterministically for each N. Every repeat runs, on copies of the same pat
 
 Prints median wall time per path, the ratio to smoothBSpline (median over repeats of the
 per-repeat ratio), RK4 iterations, and the growth exponent between sizes
-(log(t2/t1) / log(N2/N1); 1 = linear).
+(log(t2/t1) / log(N2/N1); 1 = linear). Last, the first call of each smoother in a fresh
+process (the numba cache is warm by then: this run compiled the kernel if it had to), for the
+smallest size: the cost a one-shot command-line user sees on top of the steady state.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from __future__ import annotations
 import argparse
 import math
 import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -69,11 +72,36 @@ def median(xs):
     return statistics.median(xs)
 
 
+def first_calls(n: int) -> None:
+    """Child process: time the first smoothBSpline / RK4Smoother / smooth_rk4 call here."""
+    from ompl import geometric as og
+
+    grid, start, goal = serpentine(n)
+    res = plan(grid, start, goal, method="astar")
+    si = make_space_information(grid, kind="r2")
+    pts = grid.to_world(res.path)
+    out = []
+    for name, run in (
+        ("smoothBSpline", lambda: og.PathSimplifier(si).smoothBSpline(array_to_path(si, pts))),
+        ("RK4Smoother", lambda: RK4Smoother(si, grid=grid).smooth(array_to_path(si, pts))),
+        ("smooth_rk4 (exact grid)", lambda: smooth_rk4(res.path, grid)),
+    ):
+        t0 = time.perf_counter()
+        run()
+        out.append(f"{name} {1e3 * (time.perf_counter() - t0):.1f} ms")
+    print(f"first call in a fresh process (warm numba cache), {len(pts)} waypoints: "
+          + ", ".join(out))
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 10000])
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--first-calls", type=int, metavar="N", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.first_calls:
+        first_calls(args.first_calls)
+        return 0
     from ompl import geometric as og
     from ompl import util as ou
 
@@ -128,6 +156,8 @@ def main(argv=None) -> int:
             exps = [math.log(m2[k] / m1[k]) / math.log(n2 / n1) for k in names]
             print(f"  {n1:>6} -> {n2:<6} " + "  ".join(f"{k}: {e:.2f}"
                                                      for k, e in zip(names, exps, strict=True)))
+    sys.stdout.flush()
+    subprocess.run([sys.executable, __file__, "--first-calls", str(min(args.sizes))], check=True)
     return 0
 
 

@@ -184,6 +184,116 @@ def test_property_random_maps_and_paths(seed, density, size, method):
     assert _inflections(out) <= _key_waypoints(res.path)
 
 
+# -- compiled integration against the numpy reference -------------------------------------------
+def _random_case(seed: int):
+    """A random map, an A* path on it (resampled) shaken so that stage points land inside
+    obstacles and beyond the map border, and random smoother parameters."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(8, 24))
+    occ = rng.random((n, n)) < rng.uniform(0.05, 0.35)
+    occ[1, 1] = occ[n - 2, n - 2] = False
+    grid = GridMap(occ)
+    res = plan(grid, (1, 1), (n - 2, n - 2), method=("astar", "improved", "theta*")[seed % 3])
+    p0 = resample_path(res.path if res.found else np.array([[0.5, 0.5], [n / 2, 0.3],
+                                                             [n - 0.5, n - 0.5]]), 1.0)[0]
+    if seed % 2:
+        p0 = p0 + rng.normal(0.0, 0.3, p0.shape)
+        p0[1:3] -= 1.8  # beyond the map's lower-left border
+    params = dict(alpha=float(rng.choice([0.1, 0.3])), beta=float(rng.choice([0.3, 0.1])),
+                  gamma=float(rng.choice([0.6, 0.0, 2.0])),
+                  radius=float(rng.choice([0.5, 0.3, 0.9])), min_distance=0.05,
+                  fix_endpoints=bool(seed % 5))
+    return grid, p0, params, bool(seed % 4 != 1)
+
+
+def _on_free_square(e: np.ndarray, grid: GridMap, border: bool) -> np.ndarray:
+    """(N,) whether each point lies in (or on the boundary of) some free cell square."""
+    ok = np.zeros(len(e), bool)
+    for ox in (-1e-9, 1e-9):
+        for oy in (-1e-9, 1e-9):
+            cx, cy = np.floor(e[:, 0] + ox).astype(int), np.floor(e[:, 1] + oy).astype(int)
+            inside = (cx >= 0) & (cy >= 0) & (cx < grid.width) & (cy < grid.height)
+            free = np.full(len(e), not border)
+            free[inside] = ~grid.occupancy[cy[inside], cx[inside]]
+            ok |= free
+    return ok
+
+
+def test_compiled_repulsion_matches_the_distance_field():
+    from improved_astar._kernels import _rk4_force
+    from improved_astar.smoothing import GridChecker
+
+    rng = np.random.default_rng(7)
+    occ = rng.random((15, 12)) < 0.3
+    grid = GridMap(occ)
+    # Anywhere in and around the map, plus points on cell edges (exact zeros of eq. 9's d).
+    pts = rng.uniform(-1.5, 13.5, (3000, 2))
+    on_edge = np.zeros(len(pts), bool)
+    on_edge[::7] = on_edge[1::7] = True
+    pts[::7, 0] = np.round(pts[::7, 0])
+    pts[1::7, 1] = np.round(pts[1::7, 1])
+    for border in (True, False):
+        checker = GridChecker(grid, border_is_obstacle=border)
+        for radius in (0.5, 0.95):
+            ref = force_terms(pts, pts, checker, alpha=0.0, beta=0.0, gamma=0.6, radius=radius,
+                              fix_endpoints=False)
+            out = np.empty_like(pts)
+            worst = _rk4_force(pts, pts, out, checker.padded_occupancy(), border, 0.0, 0.0, 0.6,
+                               radius, 0.05, False)
+            d = ref["distance"]
+            np.testing.assert_allclose(np.hypot(*out.T), np.hypot(*ref["repel"].T), rtol=1e-12)
+            # Same nearest obstacle point (outside) / way out (inside), except that inside an
+            # obstacle, on a cell edge, two ways out can tie (the two may pick either).
+            same = ~(on_edge & (d == 0))
+            np.testing.assert_allclose(out[same], ref["repel"][same], rtol=1e-12, atol=1e-9)
+            inside = d == 0
+            depth = -checker.field.signed_distance(pts[inside])[0]
+            exit_point = pts[inside] + depth[:, None] * out[inside] / np.hypot(*out[inside].T)[
+                :, None].clip(1e-300)
+            assert _on_free_square(exit_point, grid, border).all()
+            de = np.maximum(d[d < radius], 0.05)
+            expect = 0.6 * np.abs(-3.0 / de**4 + 2.0 / (radius * de**3)).max()
+            assert worst == pytest.approx(expect, rel=1e-12)
+            assert inside.sum() > 100 and (d < radius).sum() > inside.sum()
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_compiled_integration_matches_numpy_reference(seed):
+    from improved_astar.smoothing import (
+        GridChecker,
+        RK4Report,
+        _integrate_compiled,
+        _integrate_reference,
+    )
+
+    grid, p0, params, border = _random_case(seed)
+    checker = GridChecker(grid, border_is_obstacle=border)
+    ref, got = RK4Report(), RK4Report()
+    a = _integrate_reference(p0, checker, params, 1.0, 100, 0.01, ref)
+    b = _integrate_compiled(p0, checker, params, 1.0, 100, 0.01, got)
+    np.testing.assert_allclose(b, a, rtol=0, atol=1e-9)
+    assert got.iterations == ref.iterations > 0
+    assert got.converged == ref.converged
+    assert got.final_change == pytest.approx(ref.final_change, rel=1e-9, abs=1e-12)
+    assert got.min_step == pytest.approx(ref.min_step, rel=1e-9)
+    np.testing.assert_allclose(got.step_history, ref.step_history, rtol=1e-9)
+    np.testing.assert_allclose(got.change_history, ref.change_history, rtol=1e-9, atol=1e-12)
+
+
+def test_smooth_rk4_uses_the_kernel_and_agrees_end_to_end(monkeypatch):
+    from improved_astar import smoothing
+
+    grid, path = _corner_map()
+    fast, rep_fast = smooth_rk4(path, grid)
+    checker = smoothing.GridChecker(grid)
+    assert smoothing._compiled_grid(checker, 0.5) is checker
+    assert smoothing._compiled_grid(checker, 1.0) is None  # the 3 x 3 rule needs r < 1
+    monkeypatch.setattr(smoothing, "_compiled_grid", lambda world, radius: None)
+    slow, rep_slow = smooth_rk4(path, grid)
+    np.testing.assert_allclose(fast, slow, atol=1e-9)
+    assert rep_fast.iterations == rep_slow.iterations and rep_fast.valid and rep_slow.valid
+
+
 # -- bad input ----------------------------------------------------------------------------------
 def test_bad_paths():
     grid = _empty(10)

@@ -67,6 +67,13 @@ toward the (resampled) input, ``P = P_in + lam * (P_smoothed - P_in)`` with ``la
 round by round (and tapered over a few neighbours to avoid kinks) until valid; ``lam = 0`` is
 the input itself, so the result is never less valid than the input. End points are kept.
 
+Speed: on a grid (a :class:`GridMap`, or :class:`SpaceInformationChecker` with ``grid=``) and
+``radius < 1`` the iterations run as one compiled loop (``_kernels.rk4_integrate_grid``, the
+grid repulsion inline: below one cell only the 3 x 3 cells around a point can be nearest); the
+numpy :func:`_integrate_reference` serves every other checker and is what the tests hold the
+kernel to (same trajectory to ~1e-9). What remains is the validity check of the result
+(``benchmarks/bench_smoothing.py``).
+
 Observed: on any-angle paths (Theta*), whose chords graze obstacle corners, eq. 9 bends the
 chords around the corners and can add an inflection per grazed corner; on 8-connected A*
 paths the smoothed curve has never shown more inflections (curvature sign changes) than
@@ -150,6 +157,15 @@ class GridChecker:
         self.margin = float(margin)
         self.border_is_obstacle = border_is_obstacle
         self.field = DistanceField.of(grid, border_is_obstacle=border_is_obstacle)
+        self._padded: np.ndarray | None = None
+
+    def padded_occupancy(self) -> np.ndarray:
+        """Occupancy ``[y, x]`` with one ring of border cells (blocked when the border is an
+        obstacle): the compiled integration's view of the grid (map point p = padded p + 1)."""
+        if self._padded is None:
+            self._padded = np.ascontiguousarray(
+                np.pad(self.grid.occupancy, 1, constant_values=self.border_is_obstacle), bool)
+        return self._padded
 
     def repulsion(self, points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
         d, direction, _ = self.field.query(points, max_distance=radius)
@@ -380,6 +396,51 @@ def _smooth_resampled(p0, world, params, step, max_iterations, threshold, invali
 
 
 def _integrate(p0, world, params, step, max_iterations, threshold, report) -> np.ndarray:
+    """The RK4 iterations: compiled for a grid's repulsion with ``radius < 1`` (one loop, no
+    per-call overhead; the numpy version is hundreds of small array calls per iteration),
+    else :func:`_integrate_reference`. Both follow the same trajectory (tests compare them)."""
+    grid = _compiled_grid(world, params["radius"])
+    if grid is None:
+        return _integrate_reference(p0, world, params, step, max_iterations, threshold, report)
+    return _integrate_compiled(p0, grid, params, step, max_iterations, threshold, report)
+
+
+def _compiled_grid(world, radius: float) -> GridChecker | None:
+    """The :class:`GridChecker` whose repulsion the kernel reproduces, if there is one."""
+    if (isinstance(world, SpaceInformationChecker)
+            and type(world).repulsion is SpaceInformationChecker.repulsion):
+        world = world.grid_checker
+    if (isinstance(world, GridChecker) and type(world).repulsion is GridChecker.repulsion
+            and radius < 1.0):
+        return world
+    return None
+
+
+def _integrate_compiled(p0, grid: GridChecker, params, step, max_iterations, threshold,
+                        report) -> np.ndarray:
+    from ._kernels import rk4_integrate_grid
+
+    p, iterations, change, min_step, changes, steps, diverged = rk4_integrate_grid(
+        np.ascontiguousarray(p0, float), grid.padded_occupancy(), bool(grid.border_is_obstacle),
+        float(params["alpha"]), float(params["beta"]), float(params["gamma"]),
+        float(params["radius"]), float(params["min_distance"]), float(step),
+        int(max_iterations), float(threshold), bool(params["fix_endpoints"]),
+        _RK4_STABLE, _RK4_LIMIT, float(step) * _MIN_STEP_FRACTION)
+    if diverged:
+        raise FloatingPointError("RK4 integration diverged; lower step or gamma")
+    report.iterations = int(iterations)
+    report.change_history = changes[:iterations].tolist()
+    report.step_history = steps[:iterations].tolist()
+    if iterations:
+        report.final_change = float(change)
+        report.converged = bool(change < threshold)
+    report.min_step = float(min_step) if math.isfinite(min_step) else math.nan
+    return p
+
+
+def _integrate_reference(p0, world, params, step, max_iterations, threshold,
+                         report) -> np.ndarray:
+    """The RK4 iterations in numpy, for any :class:`PathChecker`."""
     alpha, beta, gamma = params["alpha"], params["beta"], params["gamma"]
     radius, dmin = params["radius"], params["min_distance"]
     fixed = params["fix_endpoints"]
@@ -624,10 +685,12 @@ class SpaceInformationChecker:
         if grid is not None:
             self.scale = grid.resolution
             self.origin = np.asarray(grid.origin, float)
-            self._repel = GridChecker(grid).repulsion
+            self.grid_checker: GridChecker | None = GridChecker(grid)
+            self._repel = self.grid_checker.repulsion
         else:
             self.scale = 1.0
             self.origin = np.zeros(2)
+            self.grid_checker = None
             self._repel = _ShapelyRepulsion(world) if world is not None else None
         if check_step is None:
             if grid is not None:

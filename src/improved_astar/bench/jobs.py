@@ -45,8 +45,11 @@ class Job:
     @property
     def job_id(self) -> str:
         """16 hex digits of SHA-1 over the canonical JSON of what determines the result."""
-        key = {"problem": self.problem, "planner": self.planner,
-               "pipelines": list(self.pipelines), "seed": self.seed,
+        def content(cfg: dict[str, Any]) -> dict[str, Any]:  # a reworded description is
+            return {k: v for k, v in cfg.items() if k != "description"}  # not a new job
+
+        key = {"problem": self.problem, "planner": content(self.planner),
+               "pipelines": [content(p) for p in self.pipelines], "seed": self.seed,
                "time_limit": self.time_limit, "robot": self.robot}
         text = json.dumps(key, sort_keys=True, separators=(",", ":"))
         return hashlib.sha1(text.encode()).hexdigest()[:16]

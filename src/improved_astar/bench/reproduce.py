@@ -317,12 +317,15 @@ def _figures(out: Path, st: dict[str, Stage]) -> list[Path]:
     written = []
     recs = _records(out, st["table1"])
     p = load_problem("paper:random30")
-    fig, axes = plt.subplots(2, 6, figsize=(24, 8.6))
+    fig, axes = plt.subplots(2, 6, figsize=(26, 9.4))
     for row, mode in enumerate(("paper", "exact")):
         for col, k in enumerate(KS):
             path = _first(recs, p.spec, f"improved_k{_k(k)}_{mode}")
+            ax = axes[row][col]
             plot_paths(p.grid, {} if path is None else {f"k = {_k(k)}": path}, start=p.start,
-                       goal=p.goal, title=f"{mode} mode, k = {_k(k)}", ax=axes[row][col])
+                       goal=p.goal, title=f"{mode} mode, k = {_k(k)}", ax=ax)
+            if ax.get_legend() is not None:  # the title says it all; legends would overlap
+                ax.get_legend().remove()
     fig.suptitle("Figure 3 analogue: improved A* on the random 30 % map")
     written.append(save_figure(fig, out / "figure3_k_sweep.png"))
     recs = _records(out, st["table2"])
