@@ -463,6 +463,24 @@ def test_property_rk4_stage_on_random_maps(seed, kind):
     assert _dense_free(grid.to_map(out[:, :2]), grid)
 
 
+def test_rk4_stage_on_a_grid_uses_the_kernel_and_agrees_with_the_reference(monkeypatch):
+    from improved_astar import smoothing
+
+    grid = _maze()
+    si = ompl_support.make_space_information(grid, kind="se2")
+    pts = _world_path(grid)
+    smoother = RK4Smoother(si, grid=grid)
+    assert smoothing._compiled_grid(smoother.checker, 0.5) is smoother.checker.grid_checker
+    fast = ompl_support.array_to_path(si, pts)
+    assert smoother.smooth(fast)
+    monkeypatch.setattr(smoothing, "_compiled_grid", lambda world, radius: None)
+    slow = ompl_support.array_to_path(si, pts)
+    assert smoother.smooth(slow)
+    np.testing.assert_allclose(ompl_support.path_to_array(fast), ompl_support.path_to_array(slow),
+                               atol=1e-9)
+    assert fast.check()
+
+
 def test_rk4_stage_passthrough_and_bad_parameters():
     grid = GridMap(np.zeros((10, 10), bool))
     si = ompl_support.make_space_information(grid, kind="r2")

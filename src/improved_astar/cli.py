@@ -1,7 +1,9 @@
 """The ``improved-astar`` console script.
 
 Subcommands: ``plan`` (one problem on a map file), ``demo`` (the paper's four maps, basic vs
-improved A*). Errors print one line to stderr and exit with status 2; no tracebacks.
+improved A*), ``bench`` (comparative sweeps in OMPL's benchmark format) and ``reproduce``
+(the paper's experiments). Errors print one line to stderr and exit with status 2; no
+tracebacks.
 """
 
 from __future__ import annotations
