@@ -30,7 +30,8 @@ def plot_paths(grid: GridMap, paths: Mapping[str, np.ndarray], *, start=None, go
         matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    if ax is None:
+    own_figure = ax is None
+    if own_figure:
         side = 6.0
         aspect = grid.height / grid.width
         fig, ax = plt.subplots(figsize=(side, max(side * aspect, 2.5)))
@@ -68,7 +69,10 @@ def plot_paths(grid: GridMap, paths: Mapping[str, np.ndarray], *, start=None, go
     if title:
         ax.set_title(title)
     if paths:
-        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, borderaxespad=0)
+        if own_figure:  # beside the map, where it hides nothing
+            ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8, borderaxespad=0)
+        else:  # a panel of someone else's figure: stay inside it
+            ax.legend(loc="best", fontsize=7, framealpha=0.85)
     return fig
 
 
