@@ -12,6 +12,7 @@ import argparse
 import json
 import math
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -154,18 +155,27 @@ def cmd_demo(args) -> int:
         raise CLIError(f"no paper.scen in {maps_dir} (pass --maps DIR)")
     out_dir = Path(args.out)
     from .plotting import plot_paths, save_figure
+    from .smoothing import smooth_rk4
 
     for sc in load_scenarios(scen):
         grid = load_map(maps_dir / sc.map_name)
         basic = plan(grid, sc.start, sc.goal, method="astar", heuristic="euclidean")
         improved = plan(grid, sc.start, sc.goal, method="improved", k=args.k, mode="exact")
+        label = f"improved A* (k={args.k:g})"
+        paths = {"basic A*": basic.path, label: improved.path}
         rows = [("basic A*", _result_metrics(grid, basic)),
-                (f"improved A* (k={args.k:g})", _result_metrics(grid, improved))]
+                (label, _result_metrics(grid, improved))]
+        if improved.found:
+            t0 = time.perf_counter()
+            smoothed, _ = smooth_rk4(improved.path, grid)
+            m = path_metrics(smoothed, grid)
+            m["time_ms"] = 1e3 * (time.perf_counter() - t0)
+            paths[f"{label} + RK4"] = smoothed
+            rows.append((f"{label} + RK4", m))
         print(f"\n{grid.name}: {grid.width} x {grid.height}, {grid.obstacle_ratio:.0%} "
               f"obstacles, start {sc.start}, goal {sc.goal}")
         print(format_table(rows, _TIMING))
-        fig = plot_paths(grid, {label: r.path for (label, _), r in zip(rows, (basic, improved))},
-                         start=sc.start, goal=sc.goal, title=grid.name)
+        fig = plot_paths(grid, paths, start=sc.start, goal=sc.goal, title=grid.name)
         print(f"figure: {save_figure(fig, out_dir / f'{grid.name}.png')}")
     return 0
 
@@ -198,7 +208,8 @@ def build_parser() -> argparse.ArgumentParser:
                         " the plot shows raw and smoothed")
     p.set_defaults(func=cmd_plan)
 
-    d = sub.add_parser("demo", help="the paper's four maps: basic vs improved A*, with figures")
+    d = sub.add_parser("demo", help="the paper's four maps: basic A*, improved A* and improved "
+                                    "A* + RK4, with figures")
     d.add_argument("--maps", default=str(_REPO_MAPS), help="folder with paper.scen and maps")
     d.add_argument("--out", default="out/demo", help="folder for the figures (default out/demo)")
     d.add_argument("--k", type=float, default=2.0)
