@@ -8,9 +8,12 @@ goal in opposite corners. For every map and repeat each method runs once on the 
 turn; the table shows median wall time of the whole call (pyastar2d's Python wrapper and our
 ``plan`` validation included) and the median over repeats of time / pyastar2d's time.
 
-``plan`` caches one thing per map, the padded free mask: ``astar (1st)`` times a query on a
-fresh GridMap object (padding included), every other row a repeat query on the same map.
-Basic A* runs as jump point search (no per-map tables); its expansions are jump points.
+``plan`` caches one thing per map, the padded free mask, and basic A* (jump point search, no
+per-map tables; its expansions are jump points) keeps its scratch arrays between calls.
+``astar (cold)`` times a query on a fresh GridMap object with the scratch arrays released
+first (padding, allocation and first-touch page faults included: a first query in a
+process), ``astar (1st)`` a fresh GridMap with warm scratch (a new map in a running
+process), every other row a repeat query on the same map.
 
 "opt?" compares the returned path length with the octile optimum under the no-corner-cutting
 rule (the MovingAI rule), computed independently by scipy's Dijkstra. pyastar2d charges a
@@ -42,10 +45,12 @@ from scipy.sparse.csgraph import dijkstra
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
 
+from improved_astar import _kernels  # noqa: E402
 from improved_astar.maps import GridMap  # noqa: E402
 from improved_astar.search import plan  # noqa: E402
 
-TARGETS = {"astar": 1.0, "astar (1st)": 1.0, "paper k=2": 1.5, "exact k=2": 10.0}
+TARGETS = {"astar": 1.0, "astar (1st)": 1.0, "astar (cold)": 1.0, "paper k=2": 1.5,
+           "exact k=2": 10.0}
 
 
 def log(msg: str) -> None:
@@ -141,8 +146,14 @@ def run_first_astar(occ, start, goal, _grid):
     return ours(method="astar")(occ, start, goal, GridMap(occ))
 
 
+def run_cold_astar(occ, start, goal, _grid):
+    _kernels.release_jps_scratch()
+    return ours(method="astar")(occ, start, goal, GridMap(occ))
+
+
 METHODS = {
     "pyastar2d": run_pyastar,
+    "astar (cold)": run_cold_astar,
     "astar (1st)": run_first_astar,
     "astar": ours(method="astar"),
     "paper k=2": ours(method="improved", mode="paper", k=2.0),

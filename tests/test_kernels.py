@@ -131,6 +131,97 @@ def test_jps_on_open_and_walled_grids():
     assert flat_index(30, 35, wp) in idx
 
 
+def structured_problems(n, seed):
+    """Random maps of several kinds (noise, rooms with doors, long walls, corridors), up to
+    96 cells a side, with free start and goal cells: JPS's corner cases are at walls."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        h, w = (int(v) for v in rng.integers(1, 97, 2))
+        kind = rng.integers(4)
+        occ = rng.random((h, w)) < rng.choice([0.0, 0.05, 0.2, 0.35])
+        if kind == 1:  # grid of rooms, one door per wall segment
+            step = int(rng.integers(3, 12))
+            occ[::step, :] = True
+            occ[:, ::step] = True
+            for y in range(0, h, step):
+                for x0 in range(0, w, step):
+                    occ[y, min(w - 1, x0 + int(rng.integers(1, step)))] = False
+            for x in range(0, w, step):
+                for y0 in range(0, h, step):
+                    occ[min(h - 1, y0 + int(rng.integers(1, step))), x] = False
+        elif kind == 2:  # long walls with gaps
+            for _ in range(int(rng.integers(1, 6))):
+                if rng.random() < 0.5:
+                    occ[int(rng.integers(h)), :] = True
+                else:
+                    occ[:, int(rng.integers(w))] = True
+            occ &= rng.random((h, w)) > 0.05
+        elif kind == 3:  # one-cell corridors: every other row blocked but for a few cells
+            occ[1::2, :] = rng.random((len(range(1, h, 2)), w)) > 0.15
+        free = np.argwhere(~occ)
+        if len(free) == 0:
+            continue
+        (sy, sx), (gy, gx) = free[rng.integers(len(free))], free[rng.integers(len(free))]
+        out.append((occ, (int(sx), int(sy)), (int(gx), int(gy))))
+    return out
+
+
+def test_jump_point_search_equals_plain_astar_on_thousands_of_maps():
+    found = unreachable = 0
+    for i, (occ, (sx, sy), (gx, gy)) in enumerate(structured_problems(3000, seed=7)):
+        flat, wp = padded(occ)
+        s, t = flat_index(sx, sy, wp), flat_index(gx, gy, wp)
+        heuristic = i % 2  # octile, Euclidean
+        _, c_a, _ = K.astar_cells(flat, wp, s, t, False, heuristic)
+        p_j, c_j, _ = K.astar_jps(flat, wp, s, t, heuristic)
+        if c_a == math.inf:
+            unreachable += 1
+            assert c_j == math.inf and len(p_j) == 0
+            continue
+        found += 1
+        assert c_j == pytest.approx(c_a, abs=1e-9)
+        assert check_path(flat, wp, p_j, s, t, False) == pytest.approx(c_a, abs=1e-9)
+    assert found > 1500 and unreachable > 300
+
+
+def test_jps_scratch_reuse_across_grid_sizes():
+    """astar_jps keeps its scratch arrays between calls: a search after one on a larger or a
+    smaller grid, with scratch full of garbage, with a stack and heap that must grow from one
+    entry, and after releasing the scratch, returns exactly what it returned the first time."""
+    big = np.random.default_rng(3).random((300, 300)) < 0.2
+    big[0, 0] = big[-1, -1] = False
+    small = np.random.default_rng(4).random((30, 40)) < 0.3
+    small[0, 0] = small[-1, -1] = False
+    problems = []
+    for occ in (small, big):
+        flat, wp = padded(occ)
+        h, w = occ.shape
+        problems.append((flat, wp, flat_index(0, 0, wp), flat_index(w - 1, h - 1, wp)))
+    K.release_jps_scratch()
+    first = [K.astar_jps(flat, wp, s, t, 0) for flat, wp, s, t in problems]
+    for (flat, wp, s, t), (_, cost, _) in zip(problems, first):
+        assert cost == pytest.approx(K.astar_cells(flat, wp, s, t, False, 0)[1], abs=1e-9)
+
+    def same_as_first():
+        for (flat, wp, s, t), (path, cost, exp) in zip(problems, first):
+            p2, c2, e2 = K.astar_jps(flat, wp, s, t, 0)
+            assert c2 == cost and e2 == exp and np.array_equal(p2, path)
+
+    same_as_first()  # scratch of the big grid reused for the small one, then for itself
+    n = problems[1][0].shape[0] + 100
+    rng = np.random.default_rng(5)
+    K._JPS_SCRATCH[:] = [(np.full(n, K.CLOSED, np.uint8), rng.random(n) - 5.0,
+                          rng.integers(-9, 9, n).astype(np.int32), np.full(n, 7, np.uint8),
+                          np.empty(1, np.int32), np.empty((1, 2), np.float64))]
+    same_as_first()
+    stack, heap = K._JPS_SCRATCH[0][4:]
+    assert stack.shape[0] > 1 and heap.shape[0] > 100  # both grew and were kept
+    K.release_jps_scratch()
+    assert not K._JPS_SCRATCH
+    same_as_first()
+
+
 @njit
 def _heap_sort(keys, ties):
     h = np.empty((4, 3), np.float64)  # tiny: the growth path runs too

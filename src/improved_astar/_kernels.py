@@ -322,30 +322,96 @@ def _trace_segments(parent, node, wp):
     return out
 
 
+# Measured on random 20 % 1000 x 1000 maps (bench_search.py; ~140k jump points, ~100k heap
+# pushes, ~7 cells scanned per jump point) and dropped because they did not pay: bit-packed
+# rows and columns with trailing/leading-zero scans (JPS-B; a scan got ~3x cheaper, the
+# search ~2% faster: scans are short on random maps and not where the time goes); pruning
+# intermediate diagonal jump points (the straight successors of every diagonal cell are
+# generated at once: 15-40% slower, because the deferred ones of diagonal points that are
+# never expanded now reach the heap); a queue of equal-f groups behind a hash (slower); a
+# 4-ary heap (~1% of the search); one record per cell instead of parallel arrays (no change).
+#
+# Open list of the jump point search: a binary heap of (f, node) rows, 16 bytes an entry and
+# one comparison per level. No tie-break on g: nodes whose f equals the current one go to the
+# fast stack (LIFO, so deeper first) and never reach the heap; among heap entries the order of
+# equal keys changed neither the expansions nor the time measurably.
 @njit(cache=True)
-def astar_jps(free, wp, start, goal, heuristic):
+def _grow_keyed(h):
+    out = np.empty((2 * h.shape[0] + 16, 2), np.float64)
+    out[: h.shape[0]] = h
+    return out
+
+
+@njit(cache=True, inline="always")
+def _push_keyed(h, n, key, val):
+    if n == h.shape[0]:
+        h = _grow_keyed(h)
+    i = n
+    while i > 0:
+        p = (i - 1) >> 1
+        if key < h[p, 0]:
+            h[i, 0] = h[p, 0]
+            h[i, 1] = h[p, 1]
+            i = p
+        else:
+            break
+    h[i, 0] = key
+    h[i, 1] = val
+    return h, n + 1
+
+
+@njit(cache=True, inline="always")
+def _pop_keyed(h, n):
+    """Remove the top entry; returns (value, key, new size). Bottom-up deletion as _pop."""
+    key = h[0, 0]
+    val = np.int64(h[0, 1])
+    n -= 1
+    if n > 0:
+        lk = h[n, 0]
+        lv = h[n, 1]
+        i = 0
+        while True:
+            c = 2 * i + 1
+            if c + 1 < n:
+                c += h[c + 1, 0] < h[c, 0]
+            elif c >= n:
+                break
+            h[i, 0] = h[c, 0]
+            h[i, 1] = h[c, 1]
+            i = c
+        while i > 0:
+            p = (i - 1) >> 1
+            if lk < h[p, 0]:
+                h[i, 0] = h[p, 0]
+                h[i, 1] = h[p, 1]
+                i = p
+            else:
+                break
+        h[i, 0] = lk
+        h[i, 1] = lv
+    return val, key, n
+
+
+@njit(cache=True)
+def jps_kernel(free, wp, start, goal, heuristic, state, g, parent, arrive, stack, heap):
     """Basic A* over jump points, no corner cutting: the same optimal cost as
-    :func:`astar_cells`. Returns ``(path_flat_indices, cost, expansions)`` with every cell of
-    the path; ``expansions`` counts jump points closed."""
+    :func:`astar_cells`. The per-cell arrays (length >= ``free.shape[0]``; ``state`` is
+    cleared here, the others need no initialisation), the stack and the heap are scratch
+    space from :func:`astar_jps`. Returns ``(path_flat_indices, cost, expansions, stack,
+    heap)`` with every cell of the path; the stack and heap may have grown."""
     n = free.shape[0]
-    state = np.zeros(n, np.uint8)
-    g = np.empty(n, np.float64)
-    parent = np.empty(n, np.int64)
-    arrive = np.empty(n, np.uint8)  # direction of the last move into the node, 8 = start
+    state[:n] = UNSEEN
     offs = _DY8 * wp + _DX8
     gx = goal % wp
     gy = goal // wp
-    heap = np.empty((1024, 3), np.float64)
-    hn = 0
     g[start] = 0.0
     parent[start] = -1
-    arrive[start] = 8
+    arrive[start] = 8  # direction of the last move into the node, 8 = start
     state[start] = OPEN
-    heap, hn = _push(heap, hn, _heuristic(heuristic, start % wp - gx, start // wp - gy), 0.0,
-                     start)
-    stack = np.empty(n, np.int64)  # see _FAST_STACK
-    sn = 0
-    f_min = 0.0
+    stack[0] = start  # see _FAST_STACK; the start goes first
+    sn = 1
+    hn = 0
+    f_min = _heuristic(heuristic, start % wp - gx, start // wp - gy)
     expansions = 0
     while hn > 0 or sn > 0:
         if sn > 0:
@@ -354,13 +420,13 @@ def astar_jps(free, wp, start, goal, heuristic):
             if state[v] == CLOSED:
                 continue
         else:
-            v, f_min, tie, hn = _pop(heap, hn)
-            if state[v] == CLOSED or -tie != g[v]:
-                continue
+            v, f_min, hn = _pop_keyed(heap, hn)
+            if state[v] == CLOSED:
+                continue  # stale: a node's best entry has its smallest f (same h), pops first
         state[v] = CLOSED
         expansions += 1
         if v == goal:
-            return _trace_segments(parent, v, wp), g[v], expansions
+            return _trace_segments(parent, v, wp), g[v], expansions, stack, heap
         gv = g[v]
         vx = v % wp
         vy = v // wp
@@ -397,11 +463,46 @@ def astar_jps(free, wp, start, goal, heuristic):
                 state[u] = OPEN
                 f = ng + _heuristic(heuristic, vx + d * _DX8[m] - gx, vy + d * _DY8[m] - gy)
                 if f - f_min <= F_EPS:
+                    if sn == stack.shape[0]:
+                        stack = np.concatenate((stack, np.empty_like(stack)))
                     stack[sn] = u
                     sn += 1
                 else:
-                    heap, hn = _push(heap, hn, f, -ng, u)
-    return np.empty(0, np.int64), INF, expansions
+                    heap, hn = _push_keyed(heap, hn, f, u)
+    return np.empty(0, np.int64), INF, expansions, stack, heap
+
+
+# Scratch space of astar_jps, kept between calls: allocating the per-cell arrays afresh costs
+# the page faults of first touching them on every query (about 8 ms of a 1000 x 1000 search
+# here). A call takes the arrays out of the pool and puts them back, so concurrent calls
+# never share them. The pool keeps the arrays of the largest grid searched so far
+# (14 bytes per cell); release_jps_scratch() frees them.
+_JPS_SCRATCH: list = []
+
+
+def release_jps_scratch() -> None:
+    """Free the scratch arrays kept by :func:`astar_jps`."""
+    _JPS_SCRATCH.clear()
+
+
+def astar_jps(free, wp, start, goal, heuristic):
+    """Jump point search on the padded flat ``free`` grid (row width ``wp``), no corner
+    cutting; ``heuristic`` 0 = octile, 1 = Euclidean. Returns ``(path_flat_indices, cost,
+    expansions)``: every cell of an optimal path (empty when unreachable, cost inf), and
+    the number of jump points closed."""
+    n = free.shape[0]
+    try:
+        scratch = _JPS_SCRATCH.pop()  # atomic: a concurrent call gets none, allocates its own
+    except IndexError:
+        scratch = None
+    if scratch is None or scratch[0].shape[0] < n:
+        index = np.int32 if n < 2**31 else np.int64
+        scratch = (np.empty(n, np.uint8), np.empty(n, np.float64), np.empty(n, index),
+                   np.empty(n, np.uint8), np.empty(1024, index), np.empty((1024, 2), np.float64))
+    path, cost, expansions, stack, heap = jps_kernel(free, wp, start, goal, heuristic, *scratch)
+    if not _JPS_SCRATCH:  # keep one set
+        _JPS_SCRATCH.append(scratch[:4] + (stack, heap))
+    return path, cost, expansions
 
 
 # -- improved A*, paper mode ---------------------------------------------------------------
