@@ -11,6 +11,7 @@ as failed, and resubmits the jobs that never started.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import os
 from collections.abc import Callable, Iterable, Iterator
@@ -82,6 +83,24 @@ def _announced(index: int, job_dict: dict[str, Any]) -> dict[str, Any]:
     return record
 
 
+# Each worker is one process per core: a BLAS/OpenMP thread pool in every worker would
+# oversubscribe the cores (OpenBLAS threads spin after each call and steal the other worker's
+# CPU). Spawned children read these at start; values the user set are kept.
+_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@contextlib.contextmanager
+def _single_threaded_children() -> Iterator[None]:
+    added = [v for v in _THREAD_VARS if v not in os.environ]
+    for v in added:
+        os.environ[v] = "1"
+    try:
+        yield
+    finally:
+        for v in added:
+            os.environ.pop(v, None)
+
+
 class ProcessEngine:
     """A pool of ``workers`` spawned processes (spawn: OMPL and numba are not fork-safe).
     ``fn`` (a module-level function of a job dict) runs each job; default :func:`run_job`."""
@@ -101,8 +120,9 @@ class ProcessEngine:
                                    initargs=(slots, counter, self._fn))
         self._pool = pool
         try:
-            futures = {pool.submit(_announced, i, j.to_dict()): (i, j)
-                       for i, j in enumerate(jobs)}
+            with _single_threaded_children():  # workers spawn while jobs are submitted
+                futures = {pool.submit(_announced, i, j.to_dict()): (i, j)
+                           for i, j in enumerate(jobs)}
             lost: list[tuple[int, Job]] = []
             for fut in as_completed(futures):
                 index, job = futures[fut]
