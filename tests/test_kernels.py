@@ -19,6 +19,8 @@ from improved_astar import _kernels as K
 from improved_astar.maps import GridMap
 from improved_astar.search import LatticeSearch, _turn_costs, lattice_moves
 
+from .test_search import lattice_dijkstra_multi
+
 
 def padded(occ):
     free = np.pad((~occ).astype(np.uint8), K.PAD, constant_values=0)
@@ -305,55 +307,6 @@ def test_turn_lower_bound_sector_shortcut_equals_generic_rule():
                 assert K.turn_lower_bound(lb, a, dx, dy, mdx, mdy) == generic(a, dx, dy)
 
 
-def _multi_lattice_dijkstra(occ, moves, starts, goals, k, corner_cutting):
-    """Plain Dijkstra over (cell, incoming heading) from several (x, y, heading) starts to the
-    nearest of several goal cells; one layer (no per-heading validity)."""
-    h, w = occ.shape
-    unit = moves / np.linalg.norm(moves, axis=1)[:, None]
-    straight = 2 * math.exp(-1.0) - 1
-
-    def penalty(a, j):
-        if a < 0:
-            return 0.0
-        c = float(np.clip(unit[a] @ unit[j], -1, 1))
-        if math.isclose(c, 1.0):
-            return 0.0
-        return k * ((2 * math.exp(-c) - 1 if c > 0 else 1 - c) - straight)
-
-    def free(x, y):
-        return 0 <= x < w and 0 <= y < h and not occ[y, x]
-
-    def swept(dx, dy):
-        if abs(dx) == 1 and abs(dy) == 1:
-            return [] if corner_cutting else [(dx, 0), (0, dy)]
-        if abs(dx) == 2:
-            return [(dx // 2, 0), (dx // 2, dy)]
-        if abs(dy) == 2:
-            return [(0, dy // 2), (dx, dy // 2)]
-        return []
-
-    dist = {s: 0.0 for s in starts}
-    pq = [(0.0, s) for s in starts]
-    heapq.heapify(pq)
-    goal_set = {tuple(g) for g in goals}
-    while pq:
-        d, (x, y, a) = heapq.heappop(pq)
-        if (x, y) in goal_set:
-            return d
-        if d > dist[(x, y, a)]:
-            continue
-        for j, (dx, dy) in enumerate(moves):
-            if not free(x + dx, y + dy) or not all(free(x + sx, y + sy)
-                                                   for sx, sy in swept(dx, dy)):
-                continue
-            nd = d + math.hypot(dx, dy) + penalty(a, j)
-            key = (x + dx, y + dy, j)
-            if nd < dist.get(key, math.inf) - 1e-12:
-                dist[key] = nd
-                heapq.heappush(pq, (nd, key))
-    return math.inf
-
-
 @pytest.mark.parametrize("headings", [8, 16])
 def test_dominance_pruning_keeps_lattice_optimal_with_many_starts_and_goals(headings):
     """Starts with and without an incoming heading and several goals (no turn lower bound):
@@ -379,7 +332,7 @@ def test_dominance_pruning_keeps_lattice_optimal_with_many_starts_and_goals(head
             search.add_start(x, y, a)
         search.run()
         res = search.result()
-        ref = _multi_lattice_dijkstra(occ, moves, starts, goals, k, cut)
+        ref = lattice_dijkstra_multi(~occ[None], moves, starts, goals, k, cut)
         if ref == math.inf:
             assert not res.found
         else:

@@ -77,6 +77,14 @@ def turn_penalty(a, b, k) -> float:
 
 def lattice_dijkstra(layers, moves, start, goal, k, corner_cutting=False) -> float:
     """Plain Dijkstra over (cell, incoming move) written from the documented move rules."""
+    return lattice_dijkstra_multi(layers, moves, [(start[0], start[1], -1)], [goal], k,
+                                  corner_cutting)
+
+
+def lattice_dijkstra_multi(layers, moves, starts, goals, k, corner_cutting=False) -> float:
+    """The same from several ``(x, y, heading)`` starts (heading -1: none) to the nearest of
+    several goal cells."""
+    moves = [tuple(int(v) for v in mv) for mv in moves]
     n_layers, h, w = layers.shape
     m = len(moves)
     per_heading = n_layers == m
@@ -93,12 +101,13 @@ def lattice_dijkstra(layers, moves, start, goal, k, corner_cutting=False) -> flo
             return [(0, dy // 2), (dx, dy // 2)]
         return []
 
-    src = (start[0], start[1], -1)
-    dist = {src: 0.0}
-    pq = [(0.0, src)]
+    dist = {tuple(s): 0.0 for s in starts}
+    pq = [(0.0, tuple(s)) for s in starts]
+    heapq.heapify(pq)
+    goal_set = {tuple(g) for g in goals}
     while pq:
         d, (x, y, a) = heapq.heappop(pq)
-        if (x, y) == goal:
+        if (x, y) in goal_set:
             return d
         if d > dist[(x, y, a)]:
             continue
