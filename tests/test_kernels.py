@@ -31,17 +31,24 @@ def flat_index(x, y, wp):
     return (y + K.PAD) * wp + x + K.PAD
 
 
+def _with_endpoints(rng, occ):
+    """``(occ, start, goal)`` with two random free cells (possibly equal), or None."""
+    free = np.argwhere(~occ)
+    if len(free) == 0:
+        return None
+    (sy, sx), (gy, gx) = free[rng.integers(len(free))], free[rng.integers(len(free))]
+    return occ, (int(sx), int(sy)), (int(gx), int(gy))
+
+
 def random_problems(n, seed, max_side=28):
     rng = np.random.default_rng(seed)
     out = []
     while len(out) < n:
         h, w = rng.integers(1, max_side, 2)
         occ = rng.random((h, w)) < rng.choice([0.0, 0.1, 0.25, 0.4, 0.55])
-        free = np.argwhere(~occ)
-        if len(free) == 0:
-            continue
-        (sy, sx), (gy, gx) = free[rng.integers(len(free))], free[rng.integers(len(free))]
-        out.append((occ, (int(sx), int(sy)), (int(gx), int(gy))))
+        problem = _with_endpoints(rng, occ)
+        if problem is not None:
+            out.append(problem)
     return out
 
 
@@ -161,11 +168,9 @@ def structured_problems(n, seed):
             occ &= rng.random((h, w)) > 0.05
         elif kind == 3:  # one-cell corridors: every other row blocked but for a few cells
             occ[1::2, :] = rng.random((len(range(1, h, 2)), w)) > 0.15
-        free = np.argwhere(~occ)
-        if len(free) == 0:
-            continue
-        (sy, sx), (gy, gx) = free[rng.integers(len(free))], free[rng.integers(len(free))]
-        out.append((occ, (int(sx), int(sy)), (int(gx), int(gy))))
+        problem = _with_endpoints(rng, occ)
+        if problem is not None:
+            out.append(problem)
     return out
 
 

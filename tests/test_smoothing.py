@@ -396,17 +396,23 @@ def _fcl_fine_check(world, robot, out: np.ndarray, step: float = 0.01) -> None:
             assert not posed.collides(xy[0], xy[1], a[2] + t * dyaw)
 
 
+def _maze_with_rectangle(collision, length, width):
+    """The test maze, its FCL world, a rectangle robot and an SE2 space checked with FCL."""
+    grid = _maze(resolution=1.0)
+    world = collision.CollisionWorld.from_grid(grid)
+    robot = collision.Footprint.rectangle(length, width)
+    si = ompl_support.make_space_information(
+        grid, lambda si: collision.FCLValidityChecker(si, world, robot), kind="se2")
+    return grid, world, robot, si
+
+
 def test_rk4_stage_on_a_lattice_planner_path_with_rotations_in_place():
     collision = pytest.importorskip("improved_astar.collision")
     from ompl import geometric as og
 
     from improved_astar.planner import ImprovedAStar
 
-    grid = _maze(resolution=1.0)
-    world = collision.CollisionWorld.from_grid(grid)
-    robot = collision.Footprint.rectangle(1.2, 0.5)
-    si = ompl_support.make_space_information(
-        grid, lambda si: collision.FCLValidityChecker(si, world, robot), kind="se2")
+    grid, world, robot, si = _maze_with_rectangle(collision, 1.2, 0.5)
     ss = og.SimpleSetup(si)
     ss.setPlanner(ImprovedAStar(si))
     ss.setStartAndGoalStates(ompl_support.make_state(si, 2.5, 2.5, 0.0),
@@ -427,11 +433,7 @@ def test_rk4_stage_on_a_lattice_planner_path_with_rotations_in_place():
 
 def test_rk4_stage_footprint_is_checked_by_the_validity_checker():
     collision = pytest.importorskip("improved_astar.collision")
-    grid = _maze(resolution=1.0)
-    world = collision.CollisionWorld.from_grid(grid)
-    robot = collision.Footprint.rectangle(0.8, 0.4)
-    si = ompl_support.make_space_information(
-        grid, lambda si: collision.FCLValidityChecker(si, world, robot), kind="se2")
+    grid, world, robot, si = _maze_with_rectangle(collision, 0.8, 0.4)
     path = ompl_support.array_to_path(si, _world_path(grid))
     smoother = RK4Smoother(si, grid=grid, invalid_input="passthrough")
     changed = smoother.smooth(path)
