@@ -144,6 +144,36 @@ def _heuristic(kind, dx, dy):
 
 
 @njit(cache=True, inline="always")
+def _landmark_bound(lm, lmg, u):
+    """Differential heuristic: max over landmarks l of |d(l, u) - d(l, goal)|, a consistent
+    lower bound on d(u, goal) by the triangle inequality (inf: u cannot reach the goal). Shrunk
+    by a relative 1e-12 so float rounding cannot make it overestimate."""
+    best = 0.0
+    for i in range(lm.shape[0]):
+        d = abs(lm[i, u] - lmg[i])  # inf - inf (both unreachable from l) is nan: no information
+        if d > best:
+            best = d
+    return best * (1.0 - 1e-12)
+
+
+@njit(cache=True, inline="always")
+def _h(kind, dx, dy, lm, lmg, u):
+    """Heuristic kind 0 octile, 1 Euclidean, 2 octile or landmarks, whichever is larger."""
+    if kind == 1:
+        return np.sqrt(float(dx * dx + dy * dy))
+    h = _octile(dx, dy)
+    if kind == 2:
+        b = _landmark_bound(lm, lmg, u)
+        if b > h:
+            h = b
+    return h
+
+
+NO_LANDMARKS = np.zeros((0, 1), np.float64)
+NO_LANDMARK_GOAL = np.zeros(0, np.float64)
+
+
+@njit(cache=True, inline="always")
 def _diag_ok(free, idx, ox, oy, corner_cutting):
     # a diagonal move needs both cardinal cells beside it free, unless corner cutting is on
     if corner_cutting:
@@ -185,14 +215,20 @@ _DX8 = np.array([1, 1, 0, -1, -1, -1, 0, 1], np.int64)
 _DY8 = np.array([0, 1, 1, 1, 0, -1, -1, -1], np.int64)
 
 
-@njit(cache=True)
-def astar_cells(free, wp, start, goal, corner_cutting, heuristic):
-    """Basic A* (paper eq. 1-2) over the 8-connected padded grid.
+def astar_cells(free, wp, start, goal, corner_cutting, heuristic, lm=NO_LANDMARKS,
+                lmg=NO_LANDMARK_GOAL):
+    """Basic A* (paper eq. 1-2) over the 8-connected padded grid; ``heuristic`` as in
+    :func:`astar_jps`.
 
     Ties on f are broken toward the larger g (deeper nodes first), which does not change
     the returned cost. Returns ``(path_flat_indices, cost, expansions)``; an empty path
     when the goal is unreachable.
     """
+    return _astar_cells(free, wp, start, goal, corner_cutting, heuristic, lm, lmg)
+
+
+@njit(cache=True)
+def _astar_cells(free, wp, start, goal, corner_cutting, heuristic, lm, lmg):
     n = free.shape[0]
     state = np.zeros(n, np.uint8)
     g = np.empty(n, np.float64)
@@ -205,8 +241,8 @@ def astar_cells(free, wp, start, goal, corner_cutting, heuristic):
     g[start] = 0.0
     parent[start] = -1
     state[start] = OPEN
-    heap, hn = _push(heap, hn, _heuristic(heuristic, start % wp - gx, start // wp - gy), 0.0,
-                     start)
+    heap, hn = _push(heap, hn, _h(heuristic, start % wp - gx, start // wp - gy, lm, lmg, start),
+                     0.0, start)
     stack = np.empty(n, np.int64)  # see _FAST_STACK
     sn = 0
     f_min = 0.0
@@ -242,7 +278,7 @@ def astar_cells(free, wp, start, goal, corner_cutting, heuristic):
                 g[u] = ng
                 parent[u] = v
                 state[u] = OPEN
-                f = ng + _heuristic(heuristic, vx + _DX8[m] - gx, vy + _DY8[m] - gy)
+                f = ng + _h(heuristic, vx + _DX8[m] - gx, vy + _DY8[m] - gy, lm, lmg, u)
                 if f - f_min <= F_EPS:
                     stack[sn] = u
                     sn += 1
@@ -393,7 +429,8 @@ def _pop_keyed(h, n):
 
 
 @njit(cache=True)
-def jps_kernel(free, wp, start, goal, heuristic, state, g, parent, arrive, stack, heap):
+def jps_kernel(free, wp, start, goal, heuristic, lm, lmg, state, g, parent, arrive, stack,
+               heap):
     """Basic A* over jump points, no corner cutting: the same optimal cost as
     :func:`astar_cells`. The per-cell arrays (length >= ``free.shape[0]``; ``state`` is
     cleared here, the others need no initialisation), the stack and the heap are scratch
@@ -411,7 +448,7 @@ def jps_kernel(free, wp, start, goal, heuristic, state, g, parent, arrive, stack
     stack[0] = start  # see _FAST_STACK; the start goes first
     sn = 1
     hn = 0
-    f_min = _heuristic(heuristic, start % wp - gx, start // wp - gy)
+    f_min = _h(heuristic, start % wp - gx, start // wp - gy, lm, lmg, start)
     expansions = 0
     while hn > 0 or sn > 0:
         if sn > 0:
@@ -461,7 +498,7 @@ def jps_kernel(free, wp, start, goal, heuristic, state, g, parent, arrive, stack
                 parent[u] = v
                 arrive[u] = m
                 state[u] = OPEN
-                f = ng + _heuristic(heuristic, vx + d * _DX8[m] - gx, vy + d * _DY8[m] - gy)
+                f = ng + _h(heuristic, vx + d * _DX8[m] - gx, vy + d * _DY8[m] - gy, lm, lmg, u)
                 if f - f_min <= F_EPS:
                     if sn == stack.shape[0]:
                         stack = np.concatenate((stack, np.empty_like(stack)))
@@ -485,11 +522,12 @@ def release_jps_scratch() -> None:
     _JPS_SCRATCH.clear()
 
 
-def astar_jps(free, wp, start, goal, heuristic):
+def astar_jps(free, wp, start, goal, heuristic, lm=NO_LANDMARKS, lmg=NO_LANDMARK_GOAL):
     """Jump point search on the padded flat ``free`` grid (row width ``wp``), no corner
-    cutting; ``heuristic`` 0 = octile, 1 = Euclidean. Returns ``(path_flat_indices, cost,
-    expansions)``: every cell of an optimal path (empty when unreachable, cost inf), and
-    the number of jump points closed."""
+    cutting; ``heuristic`` 0 = octile, 1 = Euclidean, 2 = landmarks ``lm`` (distances from
+    each landmark, ``(L, n)``) with ``lmg`` their distances to the goal. Returns
+    ``(path_flat_indices, cost, expansions)``: every cell of an optimal path (empty when
+    unreachable, cost inf), and the number of jump points closed."""
     n = free.shape[0]
     try:
         scratch = _JPS_SCRATCH.pop()  # atomic: a concurrent call gets none, allocates its own
@@ -499,10 +537,44 @@ def astar_jps(free, wp, start, goal, heuristic):
         index = np.int32 if n < 2**31 else np.int64
         scratch = (np.empty(n, np.uint8), np.empty(n, np.float64), np.empty(n, index),
                    np.empty(n, np.uint8), np.empty(1024, index), np.empty((1024, 2), np.float64))
-    path, cost, expansions, stack, heap = jps_kernel(free, wp, start, goal, heuristic, *scratch)
+    path, cost, expansions, stack, heap = jps_kernel(free, wp, start, goal, heuristic, lm, lmg,
+                                                     *scratch)
     if not _JPS_SCRATCH:  # keep one set
         _JPS_SCRATCH.append(scratch[:4] + (stack, heap))
     return path, cost, expansions
+
+
+# -- landmark distances -------------------------------------------------------------------------
+@njit(cache=True)
+def distance_field(free, wp, source, corner_cutting):
+    """Dijkstra from ``source`` over the 8-connected padded grid: the exact path length to
+    every cell (inf where unreachable), float64 ``(n,)``."""
+    n = free.shape[0]
+    dist = np.full(n, INF)
+    done = np.zeros(n, np.uint8)
+    offs = _DY8 * wp + _DX8
+    heap = np.empty((1024, 3), np.float64)
+    dist[source] = 0.0
+    heap, hn = _push(heap, 0, 0.0, 0.0, source)
+    while hn > 0:
+        v, d, _, hn = _pop(heap, hn)
+        if done[v] or d != dist[v]:
+            continue
+        done[v] = 1
+        for m in range(8):
+            u = v + offs[m]
+            if free[u] == 0 or done[u]:
+                continue
+            if m & 1:
+                if not _diag_ok(free, v, offs[(m + 7) & 7], offs[(m + 1) & 7], corner_cutting):
+                    continue
+                nd = d + SQRT2
+            else:
+                nd = d + 1.0
+            if nd < dist[u]:
+                dist[u] = nd
+                heap, hn = _push(heap, hn, nd, 0.0, u)
+    return dist
 
 
 # -- improved A*, paper mode ---------------------------------------------------------------
@@ -780,29 +852,41 @@ def _turn_lb(lb, a, dx, dy, mdx, mdy):
     return 0.0
 
 
+# Lattice states: s = cell * M + heading (M = 8 or 16, a power of two, so s >> shift and
+# s & (M - 1) decode it). g is cell-major: the M costs of a cell share one or two cache lines.
+# One byte per state packs the status (bits 0-1) and the parent code (bits 2-7): the previous
+# heading p (the parent is state (cell - move[heading]) * M + p), FROM_START (the previous cell
+# is a start without heading) or IS_START (the state is a start with a heading). A start
+# without heading is no state of the array: it enters the open list as the id
+# ``n_states + cell`` and is expanded with the turn row M (no turn cost).
+FROM_START = 62
+IS_START = 63
+
+
 @njit(cache=True)
 def lattice_run(max_expansions,
                 layers, free_any, wp, goal_mask, goal_x, goal_y, use_turn_lb,
-                offs, mdx, mdy, lens, sweep, sweep_n, turn, lb, per_heading,
-                state, g, parent, heap, bstate, bg, bheap, counters, best_dist, tx, ty):
-    """Run (or resume) A* over states ``cell * (M + 1) + heading``.
+                offs, mdx, mdy, lens, sweep, sweep_n, turn, lb, per_heading, shift,
+                st, g, vdone, heap, bstate, bg, bheap, counters, best_dist, tx, ty):
+    """Run (or resume) A* over the lattice states (see above); ``vdone[c]`` is set when the
+    start without heading at cell c is expanded.
 
-    ``heading == M`` marks a start with no incoming heading. Cost of move j after heading a:
-    ``lens[j] + turn[a, j]``. Heuristic: exact 2-D distance to the goal (backward search) plus
-    the turn lower bound ``lb`` (zero unless ``use_turn_lb``). Ties on f go to larger g.
-    Successors with f equal to the one expanded skip the heap (_FAST_STACK). Without
-    per-heading layers, a state is dropped (at its push and at its expansion) when a closed
-    state of the same cell dominates it: ``g[b] + dom[b, a] <= g[a]`` (:func:`_dominance`),
-    i.e. heading b reaches every continuation at no greater cost. Dropped states still count
-    as expansions when they are closed.
+    Cost of move j after heading a: ``lens[j] + turn[a, j]`` (row M: no heading). Heuristic:
+    exact 2-D distance to the goal (backward search) plus the turn lower bound ``lb`` (zero
+    unless ``use_turn_lb``). Ties on f go to larger g. Successors with f equal to the one
+    expanded skip the heap (_FAST_STACK). Without per-heading layers, a state is dropped (at
+    its push and at its expansion) when a closed state of the same cell dominates it:
+    ``g[b] + dom[b, a] <= g[a]`` (:func:`_dominance`), i.e. heading b reaches every
+    continuation at no greater cost. Dropped states still count as expansions when closed.
 
     ``counters``: [heap size, backward heap size, expansions, backward expansions,
     goal state, best state]; ``best_dist[0]``: octile distance from the best state's cell to
     the goal (the approximate solution when none is found). Returns ``(status, heap, bheap)``.
     """
     m_count = offs.shape[0]
-    stride = m_count + 1
-    dom = _dominance(turn) if not per_heading else np.zeros((1, 1), np.float64)
+    hmask = m_count - 1
+    n_states = st.shape[0]
+    dom = _dominance(turn)
     hn = counters[0]
     stack = np.empty(256, np.int64)  # _FAST_STACK; emptied into the heap before returning
     sn = 0
@@ -816,17 +900,28 @@ def lattice_run(max_expansions,
         if sn > 0:
             sn -= 1
             s = stack[sn]
-            if state[s] == CLOSED:
+            if st[s] & 3 == CLOSED:
                 continue
         else:
             s, f_min, tie, hn = _pop(heap, hn)
-            if state[s] == CLOSED or -tie != g[s]:
+            if s < n_states and (st[s] & 3 == CLOSED or -tie != g[s]):
                 continue
-        state[s] = CLOSED
+        if s >= n_states:  # a start without heading
+            c = s - n_states
+            if vdone[c]:
+                continue
+            vdone[c] = 1
+            a = m_count
+            gs = 0.0
+            code = FROM_START
+        else:
+            st[s] = (st[s] & 0xFC) | CLOSED
+            c = s >> shift
+            a = s & hmask
+            gs = g[s]
+            code = a
         done += 1
         counters[2] += 1
-        c = s // stride
-        a = s - c * stride
         cx = c % wp
         cy = c // wp
         dist_goal = _octile(cx - goal_x, cy - goal_y)
@@ -838,14 +933,13 @@ def lattice_run(max_expansions,
             counters[0] = hn
             counters[4] = s
             return FOUND, heap, bheap
-        gs = g[s]
-        if not per_heading:
+        if not per_heading and a < m_count:
             # dominance: a closed state at this cell whose cost plus the worst extra turning
             # it can need versus heading a is still <= g(s) does everything s does, as well
-            base = c * stride
+            base = c << shift
             dominated = False
-            for b in range(stride):
-                if b != a and state[base + b] == CLOSED and g[base + b] + dom[b, a] <= gs:
+            for b in range(m_count):
+                if b != a and st[base + b] & 3 == CLOSED and g[base + b] + dom[b, a] <= gs:
                     dominated = True
                     break
             if dominated:
@@ -880,16 +974,17 @@ def lattice_run(max_expansions,
                             break
                 if not ok:
                     continue
-            t = u * stride + j
-            if state[t] == CLOSED:
+            base = u << shift
+            t = base + j
+            status = st[t] & 3
+            if status == CLOSED:
                 continue
             ng = gs + lens[j] + turn[a, j]
-            if state[t] == UNSEEN or ng < g[t]:
+            if status == UNSEEN or ng < g[t]:
                 if not per_heading:  # the dominance test of expansion, before the push
-                    base = u * stride
                     dominated = False
-                    for b in range(stride):
-                        if b != j and state[base + b] == CLOSED and g[base + b] + dom[b, j] <= ng:
+                    for b in range(m_count):
+                        if b != j and st[base + b] & 3 == CLOSED and g[base + b] + dom[b, j] <= ng:
                             dominated = True
                             break
                     if dominated:
@@ -906,8 +1001,7 @@ def lattice_run(max_expansions,
                 if use_turn_lb and d2 != INF:
                     h += _turn_lb(lb, j, goal_x - cx - mdx[j], goal_y - cy - mdy[j], mdx, mdy)
                 g[t] = ng
-                parent[t] = s
-                state[t] = OPEN
+                st[t] = (code << 2) | OPEN
                 f = ng + h
                 if f - f_min <= F_EPS:
                     if sn == stack.shape[0]:
@@ -958,8 +1052,41 @@ def trace(parent, node):
 
 
 @njit(cache=True)
-def closed_states(state):
-    return np.nonzero(state == CLOSED)[0]
+def lattice_parent(st, s, offs, shift):
+    """Parent id of lattice state ``s`` (see FROM_START), -1 for a start."""
+    n_states = st.shape[0]
+    if s >= n_states:
+        return -1
+    code = st[s] >> 2
+    if code == IS_START:
+        return -1
+    c = s >> shift
+    prev = c - offs[s & (offs.shape[0] - 1)]
+    if code == FROM_START:
+        return n_states + prev
+    return (prev << shift) + code
+
+
+@njit(cache=True)
+def lattice_trace(st, s, offs, shift):
+    """Ids from a start to state ``s``."""
+    n = 0
+    v = s
+    while v >= 0:
+        n += 1
+        v = lattice_parent(st, v, offs, shift)
+    out = np.empty(n, np.int64)
+    v = s
+    for i in range(n - 1, -1, -1):
+        out[i] = v
+        v = lattice_parent(st, v, offs, shift)
+    return out
+
+
+@njit(cache=True)
+def lattice_closed(st):
+    """Ids of the closed lattice states."""
+    return np.nonzero(st & 3 == CLOSED)[0]
 
 
 # -- RK4 force-field smoother (smoothing.py) ---------------------------------------------------

@@ -44,6 +44,7 @@ from typing import Literal
 import numpy as np
 
 from . import _kernels as K
+from .landmarks import landmarks_for
 from .maps import GridMap
 
 __all__ = [
@@ -59,10 +60,10 @@ __all__ = [
 Method = Literal["astar", "improved", "theta*"]
 Mode = Literal["exact", "paper"]
 Diagonal = Literal["no-corner-cutting", "corner-cutting"]
-Heuristic = Literal["octile", "euclidean"]
+Heuristic = Literal["octile", "euclidean", "landmarks"]
 
 _DIAGONALS = ("no-corner-cutting", "corner-cutting")
-_HEURISTICS = ("octile", "euclidean")
+_HEURISTICS = ("octile", "euclidean", "landmarks")
 _METHODS = ("astar", "improved", "theta*")
 _MODES = ("exact", "paper")
 
@@ -313,7 +314,10 @@ def plan(
         the MovingAI rule) or ``"corner-cutting"`` (a diagonal step needs only its target).
     heuristic
         ``"octile"`` (default, the exact empty-grid distance) or ``"euclidean"`` (the paper's
-        eq. 2). Both are admissible. Used by astar and paper mode; exact mode uses its own.
+        eq. 2), both admissible, used by astar and paper mode (exact mode uses its own); or,
+        for astar only, ``"landmarks"``: the larger of octile and the map's differential
+        heuristic (:mod:`improved_astar.landmarks`, 4 landmarks built on the first such call
+        and kept with the map), for maps that are queried many times.
 
     Raises :class:`PlanningError` for bad input; an unreachable goal returns ``found=False``.
     """
@@ -323,6 +327,8 @@ def plan(
     kf = _check_k(k)
     if method == "improved":
         _choice(mode, _MODES, "mode")
+    if heuristic == "landmarks" and method != "astar":
+        raise PlanningError("heuristic='landmarks' is for method='astar' only")
     if not isinstance(grid, GridMap):
         raise PlanningError(f"grid must be a GridMap, got {type(grid).__name__}")
     sx, sy = _check_cell(grid, start, "start")
@@ -338,10 +344,14 @@ def plan(
     used_mode = mode if method == "improved" else None
 
     t0 = time.perf_counter()
+    lm, lmg = K.NO_LANDMARKS, K.NO_LANDMARK_GOAL
+    if heuristic == "landmarks":
+        marks = landmarks_for(grid, diagonal=diagonal)
+        lm, lmg = marks.distances, marks.goal_distances(g_idx)
     if method == "astar" and not cut:  # jump point search: same optimum, fewer nodes
-        idx, cost, expansions = K.astar_jps(flat, wp, s_idx, g_idx, hkind)
+        idx, cost, expansions = K.astar_jps(flat, wp, s_idx, g_idx, hkind, lm, lmg)
     elif method == "astar":
-        idx, cost, expansions = K.astar_cells(flat, wp, s_idx, g_idx, cut, hkind)
+        idx, cost, expansions = K.astar_cells(flat, wp, s_idx, g_idx, cut, hkind, lm, lmg)
     elif method == "theta*":
         idx, cost, expansions = K.theta_star(flat, wp, s_idx, g_idx, cut)
     elif mode == "paper":
@@ -372,6 +382,14 @@ def plan(
 
 
 # -- the heading lattice --------------------------------------------------------------------------
+def _aligned_empty(n: int, align: int = 64) -> np.ndarray:
+    """Uninitialised float64 ``(n,)`` starting on an ``align``-byte boundary (a cell's 8
+    lattice costs then fill exactly one cache line)."""
+    buf = np.empty(n + align // 8, np.float64)
+    skip = (-buf.ctypes.data % align) // 8
+    return buf[skip:skip + n]
+
+
 class LatticeSearch:
     """A* over (cell, incoming heading): the improved A*'s exact mode and the OMPL planner's
     search. Resumable: :meth:`run` with ``max_expansions`` returns ``"running"`` and continues
@@ -442,11 +460,12 @@ class LatticeSearch:
         self._turn, self._lb = _turn_tables(m, self.k)
 
         n_cells = self._free_any.shape[0]
-        n_states = n_cells * (m + 1)
+        self._shift = m.bit_length() - 1  # state = cell * m + heading, m a power of two
+        self._n_states = n_states = n_cells * m
         # np.zeros maps lazily-zeroed pages: only the states the search touches cost anything
-        self._state = np.zeros(n_states, np.uint8)
-        self._g = np.empty(n_states, np.float64)
-        self._parent = np.empty(n_states, np.int64)
+        self._st = np.zeros(n_states, np.uint8)
+        self._g = _aligned_empty(n_states)
+        self._vdone = np.zeros(n_cells, np.uint8)
         self._bstate = np.zeros(n_cells, np.uint8)
         self._bg = np.empty(n_cells, np.float64)
         self._heap = K.new_heap()
@@ -457,6 +476,7 @@ class LatticeSearch:
         self._best = np.array([np.inf])
         self._target = None  # the backward search aims at the first start
         self._status = "running"
+        self._virtual: set[int] = set()  # ids of the starts without heading
         self._pending_goals = [g for g in self._goal_flat if self._free_any[g]]
 
     # -- setup --
@@ -474,14 +494,20 @@ class LatticeSearch:
         if self._target is None:
             self._target = (c % self._wp, c // self._wp)
             self._seed_backward()
-        a = self.headings if heading < 0 else heading
-        s = c * (self.headings + 1) + a
         d2 = self._distance(c)
-        if self._state[s] != K.UNSEEN:
-            return
-        self._g[s] = 0.0
-        self._parent[s] = -1
-        self._state[s] = K.OPEN
+        if heading < 0:
+            s = self._n_states + c  # no state of the array: see _kernels.FROM_START
+            if s in self._virtual:
+                return
+            self._virtual.add(s)
+            a = self.headings
+        else:
+            s = (c << self._shift) + heading
+            if self._st[s] != K.UNSEEN:
+                return
+            self._g[s] = 0.0
+            self._st[s] = (K.IS_START << 2) | K.OPEN
+            a = heading
         h = d2  # inf when no goal is reachable: then only the approximate path is sought
         if self._use_lb and math.isfinite(d2):
             h += K.turn_lower_bound(self._lb, a, self._goal_xy[0] - c % self._wp,
@@ -523,7 +549,7 @@ class LatticeSearch:
             budget, self._layers, self._free_any, self._wp, self._goal_mask,
             self._goal_xy[0], self._goal_xy[1], self._use_lb, self._offs, self._mdx, self._mdy,
             self._lens, self._sweep, self._sweep_n, self._turn, self._lb, self._per_heading,
-            self._state, self._g, self._parent, self._heap, self._bstate, self._bg,
+            self._shift, self._st, self._g, self._vdone, self._heap, self._bstate, self._bg,
             self._bheap, self._counters, self._best, self._target[0], self._target[1])
         self._status = {K.RUNNING: "running", K.FOUND: "found", K.FAILED: "failed"}[status]
         return self._status
@@ -533,11 +559,12 @@ class LatticeSearch:
         return int(self._counters[2])
 
     def _decode(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        stride = self.headings + 1
-        c = states // stride
-        h = states % stride
+        states = np.asarray(states, np.int64)
+        virtual = states >= self._n_states
+        c = np.where(virtual, states - self._n_states, states >> self._shift)
+        h = np.where(virtual, -1, states & (self.headings - 1))
         cells = np.stack([c % self._wp - K.PAD, c // self._wp - K.PAD], axis=1).astype(np.int64)
-        return cells, np.where(h == self.headings, -1, h).astype(np.int64)
+        return cells, h.astype(np.int64)
 
     def result(self) -> LatticeResult:
         """The path found, or the best partial path (``approximate=True``), or empty."""
@@ -547,17 +574,22 @@ class LatticeSearch:
             empty = np.zeros((0, 2), np.int64)
             return LatticeResult(False, False, empty, np.zeros(0, np.int64), math.inf, math.inf,
                                  self.expansions)
-        states = K.trace(self._parent, end)
+        states = K.lattice_trace(self._st, end, self._offs, self._shift)
         cells, heads = self._decode(states)
         length = _polyline_length(cells.astype(float))
-        cost = float(self._g[end]) if found else math.inf
+        if not found:
+            cost = math.inf
+        else:
+            cost = 0.0 if end >= self._n_states else float(self._g[end])
         return LatticeResult(found, not found, cells, heads, cost, length, self.expansions)
 
     def explored(self) -> tuple[np.ndarray, np.ndarray]:
         """Closed states ``(K, 3)`` of ``(x, y, heading)`` and each one's parent index into
         them (-1 for a start)."""
-        closed = K.closed_states(self._state)
+        starts = [v for v in sorted(self._virtual) if self._vdone[v - self._n_states]]
+        closed = np.concatenate([np.array(starts, np.int64), K.lattice_closed(self._st)])
         cells, heads = self._decode(closed)
         where = {int(s): i for i, s in enumerate(closed)}
-        parents = np.array([where.get(int(self._parent[s]), -1) for s in closed], np.int64)
+        parents = np.array([where.get(int(K.lattice_parent(self._st, s, self._offs, self._shift)),
+                                      -1) for s in closed], np.int64)
         return np.column_stack([cells, heads]), parents

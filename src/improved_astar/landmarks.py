@@ -1,0 +1,120 @@
+"""Landmarks: a per-map differential heuristic for repeated basic A* queries.
+
+A landmark l is a free cell whose exact path length ``d(l, c)`` to every cell c is stored. By
+the triangle inequality ``|d(l, u) - d(l, t)| <= d(u, t)``, so the largest such difference
+over the landmarks is a consistent lower bound on the distance from u to the goal t (Goldberg
+& Harrelson 2005, "ALT"; Sturtevant et al. 2009, "differential heuristics"). On maps where the
+true distance is well above the octile one - random obstacles make paths ~13 % longer - it
+cuts the expansions of ``plan(method="astar")`` by orders of magnitude; the result is still
+the exact optimum.
+
+Building costs one Dijkstra over the whole map per landmark plus one to place the first, and
+``8 * count`` bytes per cell of memory, so it pays only for maps that are queried repeatedly.
+``plan(..., heuristic="landmarks")`` builds them on first use and keeps them with the map.
+
+Placement is farthest-first: the first landmark is the free cell farthest from the most
+central free cell, each next one the free cell farthest from all chosen so far (in path length,
+on the component of the first). Landmarks on the rim of the map bound well for most queries.
+"""
+
+from __future__ import annotations
+
+import time
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _kernels as K
+from .maps import GridMap
+
+__all__ = ["Landmarks", "landmarks_for"]
+
+
+@dataclass(frozen=True, eq=False)
+class Landmarks:
+    """Landmark cells and their distance fields on one map.
+
+    Attributes
+    ----------
+    cells
+        ``(L, 2)`` int64 landmark cells ``(x, y)``.
+    distances
+        ``(L, (H + 2P) * (W + 2P))`` float64: path length from each landmark to every cell of
+        the padded, flattened grid (``_kernels`` layout, P = ``_kernels.PAD``), in cells; inf
+        where unreachable or blocked.
+    corner_cutting
+        The diagonal rule the distances were computed under.
+    build_seconds
+        Wall time of :meth:`build`.
+    """
+
+    cells: np.ndarray
+    distances: np.ndarray
+    corner_cutting: bool
+    build_seconds: float
+    _wp: int
+
+    @classmethod
+    def build(cls, grid: GridMap, count: int = 4, *,
+              diagonal: str = "no-corner-cutting") -> Landmarks:
+        """Place ``count`` landmarks farthest-first on ``grid`` and compute their distances."""
+        from .search import PlanningError, _padded_free
+
+        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+            raise PlanningError(f"landmark count must be an integer >= 1, got {count!r}")
+        if diagonal not in ("no-corner-cutting", "corner-cutting"):
+            raise PlanningError(f"unknown diagonal rule {diagonal!r}")
+        free = np.ascontiguousarray(_padded_free(grid)).ravel()
+        wp = grid.width + 2 * K.PAD
+        cut = diagonal == "corner-cutting"
+        open_cells = np.flatnonzero(free)
+        if len(open_cells) == 0:
+            raise PlanningError("the map has no free cell to place a landmark on")
+        t0 = time.perf_counter()
+        # seed: the free cell nearest the map centre; the first landmark is farthest from it
+        cx, cy = grid.width / 2 + K.PAD, grid.height / 2 + K.PAD
+        seed = open_cells[np.argmin((open_cells % wp - cx) ** 2 + (open_cells // wp - cy) ** 2)]
+        nearest = K.distance_field(free, wp, seed, cut)  # distance to the chosen set so far
+        chosen, fields = [], []
+        for _ in range(int(count)):
+            reach = np.where(np.isfinite(nearest), nearest, -1.0)
+            pick = int(np.argmax(reach))
+            if reach[pick] <= 0.0 and fields:
+                break  # every reachable cell is a landmark already
+            field = K.distance_field(free, wp, pick, cut)
+            chosen.append(pick)
+            fields.append(field)
+            nearest = field if len(fields) == 1 else np.minimum(nearest, field)
+        flat = np.array(chosen, np.int64)
+        cells = np.stack([flat % wp - K.PAD, flat // wp - K.PAD], axis=1)
+        distances = np.ascontiguousarray(np.stack(fields))
+        distances.setflags(write=False)
+        return cls(cells, distances, cut, time.perf_counter() - t0, wp)
+
+    def bound(self, a: tuple[int, int], b: tuple[int, int]) -> float:
+        """Lower bound on the path length between cells ``a`` and ``b`` (inf when the
+        landmarks prove b unreachable from a)."""
+        ia = (a[1] + K.PAD) * self._wp + a[0] + K.PAD
+        ib = (b[1] + K.PAD) * self._wp + b[0] + K.PAD
+        with np.errstate(invalid="ignore"):
+            diff = np.abs(self.distances[:, ia] - self.distances[:, ib])
+        diff = diff[~np.isnan(diff)]
+        return float(diff.max() * (1.0 - 1e-12)) if len(diff) else 0.0
+
+    def goal_distances(self, goal_flat: int) -> np.ndarray:
+        """``(L,)`` distances from each landmark to padded flat cell ``goal_flat``."""
+        return np.ascontiguousarray(self.distances[:, goal_flat])
+
+
+_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def landmarks_for(grid: GridMap, count: int = 4, *,
+                  diagonal: str = "no-corner-cutting") -> Landmarks:
+    """The map's landmarks, built on first use and kept while ``grid`` lives."""
+    per_map = _CACHE.setdefault(grid, {})
+    key = (int(count), diagonal)
+    if key not in per_map:
+        per_map[key] = Landmarks.build(grid, count, diagonal=diagonal)
+    return per_map[key]
