@@ -8,12 +8,18 @@ goal in opposite corners. For every map and repeat each method runs once on the 
 turn; the table shows median wall time of the whole call (pyastar2d's Python wrapper and our
 ``plan`` validation included) and the median over repeats of time / pyastar2d's time.
 
-``plan`` caches one thing per map, the padded free mask, and basic A* (jump point search, no
-per-map tables; its expansions are jump points) keeps its scratch arrays between calls.
+``plan`` caches the padded free mask per map (and the landmarks, once asked for), and basic
+A* (jump point search; its expansions are jump points) keeps its scratch arrays between calls.
 ``astar (cold)`` times a query on a fresh GridMap object with the scratch arrays released
 first (padding, allocation and first-touch page faults included: a first query in a
 process), ``astar (1st)`` a fresh GridMap with warm scratch (a new map in a running
-process), every other row a repeat query on the same map.
+process), every other row a repeat query on the same map. ``lm`` rows use
+``heuristic="landmarks"``: ``astar lm (1st)`` on a fresh GridMap, so building the landmarks is
+timed; the other ``lm`` rows reuse the map's landmarks.
+
+Below the table: the number of cells every A* with a consistent heuristic must expand
+(g* + h < C*, from scipy distances) for our problem and for pyastar2d's, and median ratios
+over random start/goal pairs on the 1000 x 1000 map.
 
 "opt?" compares the returned path length with the octile optimum under the no-corner-cutting
 rule (the MovingAI rule), computed independently by scipy's Dijkstra. pyastar2d charges a
@@ -49,8 +55,8 @@ from improved_astar import _kernels  # noqa: E402
 from improved_astar.maps import GridMap  # noqa: E402
 from improved_astar.search import plan  # noqa: E402
 
-TARGETS = {"astar": 1.0, "astar (1st)": 1.0, "astar (cold)": 1.0, "paper k=2": 1.5,
-           "exact k=2": 10.0}
+TARGETS = {"astar": 1.0, "astar (1st)": 1.0, "astar (cold)": 1.0, "astar lm (1st)": 1.0,
+           "astar lm": 1.0, "paper k=2": 1.5, "paper k=2 lm": 1.5, "exact k=2": 10.0}
 
 
 def log(msg: str) -> None:
@@ -96,9 +102,8 @@ def perfect_maze(size: int, seed: int) -> np.ndarray:
     return occ
 
 
-def octile_optimum(occ: np.ndarray, start, goal) -> float:
-    """Shortest 8-connected path length, no corner cutting, by scipy Dijkstra (independent
-    of the library)."""
+def grid_graph(occ: np.ndarray, corner_cutting: bool, diagonal_cost: float):
+    """8-connected grid as a scipy CSR graph (node = y * W + x), independent of the library."""
     h, w = occ.shape
     free = ~occ
     idx = np.arange(h * w).reshape(h, w)
@@ -109,16 +114,31 @@ def octile_optimum(occ: np.ndarray, start, goal) -> float:
         yt = slice(max(0, dy), h - max(0, -dy))
         xt = slice(dx, w)
         ok = free[ys, xs] & free[yt, xt]
-        if dx and dy:  # both side cells free
+        if dx and dy and not corner_cutting:  # both side cells free
             ok &= free[ys, xt] & free[yt, xs]
         rows.append(idx[ys, xs][ok])
         cols.append(idx[yt, xt][ok])
-        vals.append(np.full(ok.sum(), math.hypot(dx, dy)))
+        vals.append(np.full(ok.sum(), diagonal_cost if dx and dy else 1.0))
     r, c, v = (np.concatenate(a) for a in (rows, cols, vals))
-    graph = coo_matrix((v, (r, c)), shape=(h * w, h * w)).tocsr()
+    return coo_matrix((v, (r, c)), shape=(h * w, h * w)).tocsr()
+
+
+def optimum_and_must_expand(occ, start, goal):
+    """Octile optimum under the no-corner-cutting rule (scipy Dijkstra) and lower bounds on
+    A*'s work: the number of cells n with g*(n) + h(n) < C*, which every A* with a consistent
+    heuristic h must expand, for our problem (octile h) and for the one pyastar2d solves
+    (diagonal step 1, corners cut, Chebyshev h)."""
+    h, w = occ.shape
+    ys, xs = np.divmod(np.arange(h * w), w)
+    dx, dy = np.abs(xs - goal[0]), np.abs(ys - goal[1])
     s = start[1] * w + start[0]
-    d = dijkstra(graph, directed=False, indices=s)
-    return float(d[goal[1] * w + goal[0]])
+    t = goal[1] * w + goal[0]
+    d = dijkstra(grid_graph(occ, False, math.sqrt(2)), directed=False, indices=s)
+    octile = np.maximum(dx, dy) + (math.sqrt(2) - 1) * np.minimum(dx, dy)
+    ours = int(np.sum(d + octile < d[t] - 1e-9))
+    d_cheb = dijkstra(grid_graph(occ, True, 1.0), directed=False, indices=s)
+    theirs = int(np.sum(d_cheb + np.maximum(dx, dy) < d_cheb[t] - 1e-9))
+    return float(d[t]), ours, theirs
 
 
 # -- methods ------------------------------------------------------------------------------------
@@ -151,22 +171,32 @@ def run_cold_astar(occ, start, goal, _grid):
     return ours(method="astar")(occ, start, goal, GridMap(occ))
 
 
+def run_first_landmarks(occ, start, goal, _grid):
+    # a fresh map: the landmarks are built inside the timed call
+    return ours(method="astar", heuristic="landmarks")(occ, start, goal, GridMap(occ))
+
+
 METHODS = {
     "pyastar2d": run_pyastar,
     "astar (cold)": run_cold_astar,
     "astar (1st)": run_first_astar,
     "astar": ours(method="astar"),
+    "astar lm (1st)": run_first_landmarks,
+    "astar lm": ours(method="astar", heuristic="landmarks"),
     "paper k=2": ours(method="improved", mode="paper", k=2.0),
+    "paper k=2 lm": ours(method="improved", mode="paper", k=2.0, heuristic="landmarks"),
     "exact k=2": ours(method="improved", mode="exact", k=2.0),
     "theta*": ours(method="theta*"),
 }
 
 
 def bench_map(name, occ, start, goal, repeats, methods):
-    log(f"[{name}] octile optimum (scipy Dijkstra) ...")
-    opt = octile_optimum(occ, start, goal)
+    log(f"[{name}] octile optimum and A*'s lower bounds (scipy Dijkstra) ...")
+    opt, must_ours, must_theirs = optimum_and_must_expand(occ, start, goal)
     grid = GridMap(occ, name=name)
-    plan(grid, start, goal, method="astar")  # warm the per-map cache for the repeat rows
+    plan(grid, start, goal, method="astar")  # warm the per-map caches for the repeat rows
+    if any("lm" in m for m in methods):
+        plan(grid, start, goal, method="astar", heuristic="landmarks")
     times = {m: [] for m in methods}
     ratios = {m: [] for m in methods}
     info = {}
@@ -195,7 +225,7 @@ def bench_map(name, occ, start, goal, repeats, methods):
         ratio = statistics.median(ratios[m])
         ok = "" if target is None else ("  ok" if ratio <= target else f"  MISS (<= {target})")
         rows.append((name, m, statistics.median(times[m]) * 1e3, ratio, exp, length, opt_s, ok))
-    return rows, opt
+    return rows, (name, must_ours, must_theirs)
 
 
 def print_table(rows):
@@ -205,6 +235,35 @@ def print_table(rows):
         exp_s = "-" if exp is None else f"{exp:,}"
         print(f"{name:<14} {m:<12} {ms:>10.2f} {ratio:>7.2f} {exp_s:>11} {length:>9.2f}  "
               f"{opt_s}{ok}")
+
+
+def bench_pairs(occ, count, methods):
+    """Median time ratios to pyastar2d over ``count`` random free start/goal pairs (seeded)
+    on one map, each method once per pair, landmarks already built."""
+    grid = GridMap(occ, name="pairs")
+    free = np.argwhere(~occ)
+    rng = np.random.default_rng(5)
+    chosen = [m for m in methods if m not in ("astar (cold)", "astar (1st)", "astar lm (1st)")]
+    ratios = {m: [] for m in chosen}
+    plan(grid, (0, 0), (0, 0), method="astar", heuristic="landmarks")
+    log(f"[pairs] {count} random start/goal pairs ...")
+    for _ in range(count):
+        while True:
+            (sy, sx), (gy, gx) = free[rng.integers(len(free))], free[rng.integers(len(free))]
+            start, goal = (int(sx), int(sy)), (int(gx), int(gy))
+            if plan(grid, start, goal, method="astar").found:
+                break
+        base = None
+        for m in chosen:
+            t = METHODS[m](occ, start, goal, grid)[0]
+            base = t if m == "pyastar2d" else base
+            ratios[m].append(t / base)
+    h, w = occ.shape
+    lines = [f"random start/goal pairs on the random {w} x {h} map: median ratio over "
+             f"{count} pairs (time / pyastar2d time, same pair)"]
+    lines += [f"  {m:<14} {statistics.median(r):7.2f}" for m, r in ratios.items()
+              if m != "pyastar2d"]
+    return "\n".join(lines)
 
 
 # -- small maps and the fresh process -------------------------------------------------------
@@ -290,16 +349,25 @@ def main() -> None:
     maps = [("random 1000", random_map(1000, 1)), ("maze 1001", perfect_maze(1001, 1))]
     if not args.quick:
         maps.insert(1, ("random 2000", random_map(2000, 2)))
-    rows = []
+    rows, bounds = [], []
     for name, occ in maps:
         h, w = occ.shape
-        r, _ = bench_map(name, occ, (0, 0), (w - 1, h - 1), repeats, methods)
+        r, b = bench_map(name, occ, (0, 0), (w - 1, h - 1), repeats, methods)
         rows += r
+        bounds.append(b)
+    pairs = bench_pairs(maps[0][1], 10 if args.quick else 25, methods)
     print(f"grid search, start/goal in opposite corners, medians of {repeats} "
           f"(ratio = time / pyastar2d time, same map, same repeat)")
     print_table(rows)
     print("pyastar2d charges a diagonal step 1 (like a straight one) and cuts corners: its paths "
           "are not octile-optimal (shorter than the no-corner-cutting optimum, as measured).")
+    print("'lm' = heuristic='landmarks' (4 landmarks per map, built once; '(1st)' includes "
+          "building them on a fresh map).")
+    print("\ncells any A* must expand (g* + h < C*, scipy Dijkstra), corner to corner:")
+    for name, must_ours, must_theirs in bounds:
+        print(f"  {name:<12} octile, no corner cutting (ours): {must_ours:>9,}   "
+              f"diagonal 1, corners cut, Chebyshev (pyastar2d's): {must_theirs:>9,}")
+    print("\n" + pairs)
     print("\nwarm, 20 x 20 (median of 200):")
     print("\n".join(bench_small(200)))
     print("\nfresh process, warm numba cache:")

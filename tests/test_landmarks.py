@@ -118,5 +118,6 @@ def test_landmark_bad_input():
             Landmarks.build(grid, count)
     with pytest.raises(PlanningError, match="no free cell"):
         Landmarks.build(GridMap(np.ones((4, 4), bool)))
-    with pytest.raises(PlanningError, match="method='astar' only"):
-        plan(grid, (0, 0), (4, 4), method="improved", heuristic="landmarks")
+    for kwargs in (dict(method="improved"), dict(method="theta*")):
+        with pytest.raises(PlanningError, match="method='astar' and paper mode only"):
+            plan(grid, (0, 0), (4, 4), heuristic="landmarks", **kwargs)

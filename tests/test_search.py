@@ -11,6 +11,7 @@ import pytest
 
 from improved_astar import GridMap, LatticeSearch, PlanningError, angle_cost, load_map, plan
 from improved_astar import load_scenarios as scenarios_of
+from improved_astar.landmarks import landmarks_for
 from improved_astar.search import lattice_moves
 
 K_SWEEP = (0.0, 0.1, 1.0, 2.0, 5.0, 10.0)
@@ -136,12 +137,17 @@ def lattice_dijkstra_multi(layers, moves, starts, goals, k, corner_cutting=False
     return math.inf
 
 
-def paper_mode_reference(occ, start, goal, k, heuristic="octile"):
-    """Eq. 3-5 read literally, with an open *dictionary*: each node once, its latest F."""
+def paper_mode_reference(occ, start, goal, k, heuristic="octile", landmarks=None):
+    """Eq. 3-5 read literally, with an open *dictionary*: each node once, its latest F.
+    ``heuristic="landmarks"``: the larger of octile and ``landmarks.bound``."""
+    def octile(x, y):
+        return (max(abs(x - goal[0]), abs(y - goal[1])) +
+                (SQRT2 - 1) * min(abs(x - goal[0]), abs(y - goal[1])))
+
     h_fun = {
-        "octile": lambda x, y: (max(abs(x - goal[0]), abs(y - goal[1])) +
-                                (SQRT2 - 1) * min(abs(x - goal[0]), abs(y - goal[1]))),
+        "octile": octile,
         "euclidean": lambda x, y: math.hypot(x - goal[0], y - goal[1]),
+        "landmarks": lambda x, y: max(octile(x, y), landmarks.bound((x, y), goal)),
     }[heuristic]
     g = {start: 0.0}
     parent = {start: None}
@@ -386,8 +392,9 @@ def test_paper_mode_equals_plain_python_reading_of_eq_3_to_5():
             continue
         s, g = pair
         for k in K_SWEEP:
-            for heuristic in ("octile", "euclidean"):
-                ref, closed = paper_mode_reference(grid.occupancy, s, g, k, heuristic)
+            for heuristic in ("octile", "euclidean", "landmarks"):
+                ref, closed = paper_mode_reference(grid.occupancy, s, g, k, heuristic,
+                                                   landmarks_for(grid))
                 r = plan(grid, s, g, method="improved", mode="paper", k=k, heuristic=heuristic)
                 assert r.found == (ref is not None)
                 if ref is None:
@@ -396,7 +403,7 @@ def test_paper_mode_equals_plain_python_reading_of_eq_3_to_5():
                 assert r.expansions == closed
                 assert_valid_grid_path(grid, r.cells, s, g)
                 checked += 1
-    assert checked > 600
+    assert checked > 900
 
 
 def test_paper_mode_k0_is_basic_astar_length():

@@ -579,7 +579,7 @@ def distance_field(free, wp, source, corner_cutting):
 
 # -- improved A*, paper mode ---------------------------------------------------------------
 @njit(cache=True)
-def astar_paper(free, wp, start, goal, corner_cutting, heuristic, k):
+def astar_paper(free, wp, start, goal, corner_cutting, heuristic, k, lm, lmg):
     """Improved A* with eq. 3-5 read literally: state = cell, F = g + h + k * angleCost.
 
     The penalty enters F only (the open-list priority), never g. The open list holds each
@@ -603,8 +603,8 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, k):
     parent[start] = -1
     state[start] = OPEN
     stamp[start] = seq
-    heap, hn = _push(heap, hn, _heuristic(heuristic, start % wp - gx, start // wp - gy), seq,
-                     start)
+    heap, hn = _push(heap, hn, _h(heuristic, start % wp - gx, start // wp - gy, lm, lmg, start),
+                     seq, start)
     # k * angleCost for (move into v, move out of v), evaluated exactly as eq. 5 is written so
     # F is bit-for-bit the textbook value; row 8: v is the start (no previous move, cost 0)
     kpen = np.zeros((9, 8), np.float64)
@@ -661,7 +661,8 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, k):
                 parent[u] = v
                 arrive[u] = m
                 state[u] = OPEN
-                f = ng + _heuristic(heuristic, vx + _DX8[m] - gx, vy + _DY8[m] - gy) + kpen[a, m]
+                hu = _h(heuristic, vx + _DX8[m] - gx, vy + _DY8[m] - gy, lm, lmg, u)
+                f = ng + hu + kpen[a, m]
                 seq += 1.0
                 stamp[u] = seq
                 if held < 0:

@@ -314,10 +314,10 @@ def plan(
         the MovingAI rule) or ``"corner-cutting"`` (a diagonal step needs only its target).
     heuristic
         ``"octile"`` (default, the exact empty-grid distance) or ``"euclidean"`` (the paper's
-        eq. 2), both admissible, used by astar and paper mode (exact mode uses its own); or,
-        for astar only, ``"landmarks"``: the larger of octile and the map's differential
-        heuristic (:mod:`improved_astar.landmarks`, 4 landmarks built on the first such call
-        and kept with the map), for maps that are queried many times.
+        eq. 2), both admissible, used by astar and paper mode (exact mode uses its own); or
+        ``"landmarks"`` (astar and paper mode): the larger of octile and the map's
+        differential heuristic (:mod:`improved_astar.landmarks`, 4 landmarks built on the
+        first such call and kept with the map), for maps that are queried many times.
 
     Raises :class:`PlanningError` for bad input; an unreachable goal returns ``found=False``.
     """
@@ -327,8 +327,9 @@ def plan(
     kf = _check_k(k)
     if method == "improved":
         _choice(mode, _MODES, "mode")
-    if heuristic == "landmarks" and method != "astar":
-        raise PlanningError("heuristic='landmarks' is for method='astar' only")
+    if heuristic == "landmarks" and (method == "theta*" or (method == "improved" and
+                                                             mode == "exact")):
+        raise PlanningError("heuristic='landmarks' is for method='astar' and paper mode only")
     if not isinstance(grid, GridMap):
         raise PlanningError(f"grid must be a GridMap, got {type(grid).__name__}")
     sx, sy = _check_cell(grid, start, "start")
@@ -355,7 +356,7 @@ def plan(
     elif method == "theta*":
         idx, cost, expansions = K.theta_star(flat, wp, s_idx, g_idx, cut)
     elif mode == "paper":
-        idx, cost, expansions = K.astar_paper(flat, wp, s_idx, g_idx, cut, hkind, kf)
+        idx, cost, expansions = K.astar_paper(flat, wp, s_idx, g_idx, cut, hkind, kf, lm, lmg)
     else:
         search = LatticeSearch(grid.free[None], [(gx, gy)], headings=8, k=kf, diagonal=diagonal)
         search.add_start(sx, sy)
