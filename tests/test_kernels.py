@@ -2,7 +2,7 @@
 
 * jump point search (basic A*, no corner cutting) against plain A* over every cell;
 * the heap (bottom-up deletion) against sorting;
-* the fast stack and the resumable flush of the heading lattice (chunked runs = one run);
+* the fast stack of the heading lattice, kept between resumed runs (chunked runs = one run);
 * the dominance table and the 8-heading sector shortcut of the turn lower bound.
 """
 
@@ -253,8 +253,8 @@ def test_heap_pops_in_key_then_tie_order():
 
 @pytest.mark.parametrize("k", [0.0, 2.0, 10.0])
 def test_lattice_in_chunks_equals_one_run(k):
-    """Chunked runs stop mid-way with states on the fast stack; they must go back into the
-    open list intact, so the chunked search finds the same optimum."""
+    """Chunked runs stop mid-way with states on the fast stack (kept between runs) and in the
+    middle of the backward distances; the chunked search pops exactly what one run pops."""
     rng = np.random.default_rng(int(k))
     for _ in range(20):
         occ = rng.random((24, 24)) < 0.25
@@ -271,9 +271,27 @@ def test_lattice_in_chunks_equals_one_run(k):
         assert chunked.run() == status
         a, b = whole.result(), chunked.result()
         assert a.found == b.found
+        assert a.expansions == b.expansions
         if a.found:
             assert calls > 3
-            assert b.cost == pytest.approx(a.cost, abs=1e-9)
+            assert b.cost == a.cost and np.array_equal(a.cells, b.cells)
+
+
+def test_bounded_run_counts_backward_expansions():
+    """The distances to the goal of a far start take a long backward search: a bounded run
+    spends at most its budget (+1) on it, forward and backward expansions together."""
+    occ = np.random.default_rng(3).random((400, 400)) < 0.2
+    occ[0, 0] = occ[-1, -1] = False
+    search = LatticeSearch(GridMap(occ).free[None], [(399, 399)], k=2.0)
+    search.add_start(0, 0)
+    total = 0
+    for _ in range(5):
+        assert search.run(max_expansions=50) == "running"
+        spent = search.expansions + search.backward_expansions - total
+        assert 0 < spent <= 51
+        total += spent
+    assert search.backward_expansions > 200  # the budget went to the backward search
+    assert search.run() == "found"
 
 
 def test_dominance_table():

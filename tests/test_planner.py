@@ -156,7 +156,7 @@ def test_tiny_time_limit_returns_timeout_promptly():
     elapsed = time.perf_counter() - t0
     assert status in (S.TIMEOUT, S.APPROXIMATE_SOLUTION)
     assert not ss.haveExactSolutionPath()
-    assert elapsed < 0.05 + 0.5, elapsed
+    assert elapsed < 0.05 + 0.15, elapsed  # the backward search honours the budget too
     if status == S.APPROXIMATE_SOLUTION:
         assert ss.getSolutionPath().check()
 

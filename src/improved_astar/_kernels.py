@@ -772,19 +772,25 @@ def theta_star(free, wp, start, goal, corner_cutting):
 # -- heading lattice (improved A*, exact mode; the OMPL planner) -----------------------------
 @njit(cache=True)
 def backward_distance(cell, bstate, bg, bheap, counters, free_any, wp, offs, mdx, mdy, lens,
-                      sweep, sweep_n, tx, ty):
+                      sweep, sweep_n, tx, ty, limit):
     """Exact 2-D distance from ``cell`` to the nearest goal over ``free_any``.
 
     A resumable backward A* from the goals toward (tx, ty) (Silver's RRA*): it expands only
-    until ``cell`` is closed, so the lattice search pays for the distances it asks for.
-    ``counters[1]`` is the backward heap size, ``counters[3]`` its expansions. Returns the
-    distance (inf when ``cell`` cannot reach a goal) and the heap array.
+    until ``cell`` is closed, so the lattice search pays for the distances it asks for, and at
+    most ``limit`` states (no limit if negative). ``counters[1]`` is the backward heap size,
+    ``counters[3]`` its expansions. Returns the distance (inf when ``cell`` cannot reach a
+    goal), the heap array and whether the distance is known (False: ``limit`` was reached).
     """
     if bstate[cell] == CLOSED:
-        return bg[cell], bheap
+        return bg[cell], bheap, True
     m_count = offs.shape[0]
     bn = counters[1]
+    spent = 0
     while bn > 0:
+        if spent == limit:
+            counters[1] = bn
+            return INF, bheap, False
+        spent += 1
         v, key, tie, bn = _pop(bheap, bn)
         if bstate[v] == CLOSED or -tie != bg[v]:
             continue
@@ -813,9 +819,9 @@ def backward_distance(cell, bstate, bg, bheap, counters, free_any, wp, offs, mdx
                 bheap, bn = _push(bheap, bn, ng + h, -ng, u)
         if v == cell:
             counters[1] = bn
-            return gv, bheap
+            return gv, bheap, True
     counters[1] = bn
-    return INF, bheap
+    return INF, bheap, True
 
 
 @njit(cache=True)
@@ -868,7 +874,8 @@ IS_START = 63
 def lattice_run(max_expansions,
                 layers, free_any, wp, goal_mask, goal_x, goal_y, use_turn_lb,
                 offs, mdx, mdy, lens, sweep, sweep_n, turn, lb, per_heading, shift,
-                st, g, vdone, heap, bstate, bg, bheap, counters, best_dist, tx, ty):
+                st, g, vdone, heap, stack, f_last, bstate, bg, bheap, counters, best_dist, tx,
+                ty):
     """Run (or resume) A* over the lattice states (see above); ``vdone[c]`` is set when the
     start without heading at cell c is expanded.
 
@@ -881,32 +888,60 @@ def lattice_run(max_expansions,
     continuation at no greater cost. Dropped states still count as expansions when closed.
 
     ``counters``: [heap size, backward heap size, expansions, backward expansions,
-    goal state, best state]; ``best_dist[0]``: octile distance from the best state's cell to
-    the goal (the approximate solution when none is found). Returns ``(status, heap, bheap)``.
+    goal state, best state, fast-stack size]; ``f_last[0]``: the f last popped (the stack
+    and it persist between calls, so a run in chunks pops exactly what one run pops);
+    ``best_dist[0]``: octile distance from the best state's cell to the goal (the approximate
+    solution when none is found). A bounded run (``max_expansions >= 0``, counting backward
+    expansions too) computes the goal distances of a state's neighbours before expanding it
+    and stops, the state unexpanded, when the budget runs out. Returns ``(status, heap,
+    bheap, stack)``.
     """
     m_count = offs.shape[0]
     hmask = m_count - 1
     n_states = st.shape[0]
     dom = _dominance(turn)
     hn = counters[0]
-    stack = np.empty(256, np.int64)  # _FAST_STACK; emptied into the heap before returning
-    sn = 0
-    f_min = -INF
+    sn = counters[6]
+    f_min = f_last[0]
     done = 0
     while hn > 0 or sn > 0:
         if max_expansions >= 0 and done >= max_expansions:
-            heap, hn = _flush_stack(stack, sn, heap, hn, g, f_min)
             counters[0] = hn
-            return RUNNING, heap, bheap
+            counters[6] = sn
+            f_last[0] = f_min
+            return RUNNING, heap, bheap, stack
         if sn > 0:
             sn -= 1
             s = stack[sn]
-            if st[s] & 3 == CLOSED:
+            if s < n_states and st[s] & 3 == CLOSED:
                 continue
         else:
             s, f_min, tie, hn = _pop(heap, hn)
             if s < n_states and (st[s] & 3 == CLOSED or -tie != g[s]):
                 continue
+        if max_expansions >= 0:
+            # a bounded run: the successors' distances to the goal are computed first, within
+            # the budget (backward expansions count), so that run() returns on time
+            c = s - n_states if s >= n_states else s >> shift
+            if s >= n_states and vdone[c]:
+                continue
+            known = True
+            for j in range(m_count):
+                u = c + offs[j]
+                if free_any[u] != 0 and bstate[u] != CLOSED:
+                    before = counters[3]
+                    _, bheap, known = backward_distance(
+                        u, bstate, bg, bheap, counters, free_any, wp, offs, mdx, mdy, lens,
+                        sweep, sweep_n, tx, ty, max(max_expansions - done, 0))
+                    done += counters[3] - before
+                    if not known:
+                        break
+            if not known:  # out of budget: s goes back, unexpanded, as the next pop
+                stack[sn] = s  # (there is room: it was just popped, or the stack was empty)
+                counters[0] = hn
+                counters[6] = sn + 1
+                f_last[0] = f_min
+                return RUNNING, heap, bheap, stack
         if s >= n_states:  # a start without heading
             c = s - n_states
             if vdone[c]:
@@ -930,10 +965,11 @@ def lattice_run(max_expansions,
             best_dist[0] = dist_goal
             counters[5] = s
         if goal_mask[c] != 0:
-            heap, hn = _flush_stack(stack, sn, heap, hn, g, f_min)
             counters[0] = hn
+            counters[6] = sn
+            f_last[0] = f_min
             counters[4] = s
-            return FOUND, heap, bheap
+            return FOUND, heap, bheap, stack
         if not per_heading and a < m_count:
             # dominance: a closed state at this cell whose cost plus the worst extra turning
             # it can need versus heading a is still <= g(s) does everything s does, as well
@@ -993,8 +1029,9 @@ def lattice_run(max_expansions,
                 if bstate[u] == CLOSED:
                     d2 = bg[u]
                 else:
-                    d2, bheap = backward_distance(u, bstate, bg, bheap, counters, free_any, wp,
-                                                  offs, mdx, mdy, lens, sweep, sweep_n, tx, ty)
+                    d2, bheap, _ = backward_distance(u, bstate, bg, bheap, counters, free_any,
+                                                     wp, offs, mdx, mdy, lens, sweep, sweep_n,
+                                                     tx, ty, -1)
                 # d2 == inf: no goal is reachable from u. Such states sort after every other
                 # one (key inf), so they are only expanded once no path exists, to find
                 # the closest approach for the approximate solution.
@@ -1012,7 +1049,8 @@ def lattice_run(max_expansions,
                 else:
                     heap, hn = _push(heap, hn, f, -ng, t)
     counters[0] = hn
-    return FAILED, heap, bheap
+    counters[6] = 0
+    return FAILED, heap, bheap, stack
 
 
 @njit(cache=True)
@@ -1037,14 +1075,6 @@ def _grow_stack(stack):
     out = np.empty(2 * stack.shape[0], np.int64)
     out[: stack.shape[0]] = stack
     return out
-
-
-@njit(cache=True)
-def _flush_stack(stack, sn, heap, hn, g, f_min):
-    # stacked states have f == f_min (to rounding): they go back as heap entries with that key
-    for i in range(sn):
-        heap, hn = _push(heap, hn, f_min, -g[stack[i]], stack[i])
-    return heap, hn
 
 
 @njit(cache=True)

@@ -471,7 +471,9 @@ class LatticeSearch:
         self._bg = np.empty(n_cells, np.float64)
         self._heap = K.new_heap()
         self._bheap = K.new_heap()
-        self._counters = np.zeros(6, np.int64)
+        self._counters = np.zeros(7, np.int64)
+        self._stack = np.empty(256, np.int64)  # the lattice's fast stack, kept between runs
+        self._f_last = np.array([-np.inf])
         self._counters[4] = -1
         self._counters[5] = -1
         self._best = np.array([np.inf])
@@ -495,25 +497,21 @@ class LatticeSearch:
         if self._target is None:
             self._target = (c % self._wp, c // self._wp)
             self._seed_backward()
-        d2 = self._distance(c)
         if heading < 0:
             s = self._n_states + c  # no state of the array: see _kernels.FROM_START
             if s in self._virtual:
                 return
             self._virtual.add(s)
-            a = self.headings
         else:
             s = (c << self._shift) + heading
             if self._st[s] != K.UNSEEN:
                 return
             self._g[s] = 0.0
             self._st[s] = (K.IS_START << 2) | K.OPEN
-            a = heading
-        h = d2  # inf when no goal is reachable: then only the approximate path is sought
-        if self._use_lb and math.isfinite(d2):
-            h += K.turn_lower_bound(self._lb, a, self._goal_xy[0] - c % self._wp,
-                                    self._goal_xy[1] - c // self._wp, self._mdx, self._mdy)
-        self._heap, self._counters[0] = K.heap_push(self._heap, self._counters[0], h, -0.0, s)
+        # Key 0: a start is expanded first anyway, and its distance to the goal is left to
+        # run(), which computes distances within its budget (the backward search to a far
+        # start is most of a search's work).
+        self._heap, self._counters[0] = K.heap_push(self._heap, self._counters[0], 0.0, -0.0, s)
         dist = K._octile(c % self._wp - self._goal_xy[0], c // self._wp - self._goal_xy[1])
         if dist < self._best[0]:
             self._best[0] = dist
@@ -528,13 +526,6 @@ class LatticeSearch:
             self._bheap, self._counters[1] = K.heap_push(self._bheap, self._counters[1], h,
                                                          -0.0, gflat)
 
-    def _distance(self, c: int) -> float:
-        d, self._bheap = K.backward_distance(
-            c, self._bstate, self._bg, self._bheap, self._counters, self._free_any, self._wp,
-            self._offs, self._mdx, self._mdy, self._lens, self._sweep, self._sweep_n,
-            *self._target)
-        return float(d)
-
     # -- search --
     def run(self, max_expansions: int | None = None) -> str:
         """Expand up to ``max_expansions`` states (all needed if None).
@@ -546,18 +537,25 @@ class LatticeSearch:
         if self._status != "running":
             return self._status
         budget = -1 if max_expansions is None else max(int(max_expansions), 1)
-        status, self._heap, self._bheap = K.lattice_run(
+        status, self._heap, self._bheap, self._stack = K.lattice_run(
             budget, self._layers, self._free_any, self._wp, self._goal_mask,
             self._goal_xy[0], self._goal_xy[1], self._use_lb, self._offs, self._mdx, self._mdy,
             self._lens, self._sweep, self._sweep_n, self._turn, self._lb, self._per_heading,
-            self._shift, self._st, self._g, self._vdone, self._heap, self._bstate, self._bg,
+            self._shift, self._st, self._g, self._vdone, self._heap, self._stack, self._f_last,
+            self._bstate, self._bg,
             self._bheap, self._counters, self._best, self._target[0], self._target[1])
         self._status = {K.RUNNING: "running", K.FOUND: "found", K.FAILED: "failed"}[status]
         return self._status
 
     @property
     def expansions(self) -> int:
+        """Lattice states closed so far."""
         return int(self._counters[2])
+
+    @property
+    def backward_expansions(self) -> int:
+        """Cells closed so far by the backward search for the exact distances to the goal."""
+        return int(self._counters[3])
 
     def _decode(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         states = np.asarray(states, np.int64)
