@@ -8,12 +8,12 @@ true distance is well above the octile one - random obstacles make paths ~13 % l
 cuts the expansions of ``plan(method="astar")`` by orders of magnitude; the result is still
 the exact optimum.
 
-Building costs one Dijkstra over the whole map per landmark plus one to place the first, and
-``8 * count`` bytes per cell of memory, so it pays only for maps that are queried repeatedly.
+Building costs one Dijkstra over the whole map per landmark and ``8 * count`` bytes per cell
+of memory, so it pays only for maps that are queried repeatedly.
 ``plan(..., heuristic="landmarks")`` builds them on first use and keeps them with the map.
 
-Placement is farthest-first: the first landmark is the free cell farthest from the most
-central free cell, each next one the free cell farthest from all chosen so far (in path length,
+Placement is farthest-first: the first landmark is the free cell farthest from the map centre
+(straight line), each next one the free cell farthest from all chosen so far (in path length,
 on the component of the first). Landmarks on the rim of the map bound well for most queries.
 """
 
@@ -72,20 +72,24 @@ class Landmarks:
         if len(open_cells) == 0:
             raise PlanningError("the map has no free cell to place a landmark on")
         t0 = time.perf_counter()
-        # seed: the free cell nearest the map centre; the first landmark is farthest from it
+        # the first landmark: the free cell farthest (straight line) from the map centre
         cx, cy = grid.width / 2 + K.PAD, grid.height / 2 + K.PAD
-        seed = open_cells[np.argmin((open_cells % wp - cx) ** 2 + (open_cells // wp - cy) ** 2)]
-        nearest = K.distance_field(free, wp, seed, cut)  # distance to the chosen set so far
+        pick = int(open_cells[np.argmax((open_cells % wp - cx) ** 2 +
+                                        (open_cells // wp - cy) ** 2)])
         chosen, fields = [], []
-        for _ in range(int(count)):
-            reach = np.where(np.isfinite(nearest), nearest, -1.0)
-            pick = int(np.argmax(reach))
-            if reach[pick] <= 0.0 and fields:
-                break  # every reachable cell is a landmark already
+        nearest = np.full(free.shape, np.inf)  # path length to the nearest chosen landmark
+        while True:
             field = K.distance_field(free, wp, pick, cut)
             chosen.append(pick)
             fields.append(field)
-            nearest = field if len(fields) == 1 else np.minimum(nearest, field)
+            np.minimum(nearest, field, out=nearest)
+            if len(fields) == count:
+                break
+            # the next: the reachable cell farthest (path length) from all chosen so far
+            reach = np.where(np.isfinite(nearest), nearest, -1.0)
+            pick = int(np.argmax(reach))
+            if reach[pick] <= 0.0:
+                break  # every reachable cell is a landmark already
         flat = np.array(chosen, np.int64)
         cells = np.stack([flat % wp - K.PAD, flat // wp - K.PAD], axis=1)
         distances = np.ascontiguousarray(np.stack(fields))
