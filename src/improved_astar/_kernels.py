@@ -158,19 +158,16 @@ def _landmark_bound(lm, lmg, u):
 
 @njit(cache=True, inline="always")
 def _h(kind, dx, dy, lm, lmg, u):
-    """Heuristic kind 0 octile, 1 Euclidean, 2 octile or landmarks, whichever is larger."""
+    """Heuristic kind 0 octile, 1 Euclidean, 2 octile or landmarks, whichever is larger.
+    Without landmarks ``lm`` is None: numba then compiles the kernel without the branch."""
     if kind == 1:
         return np.sqrt(float(dx * dx + dy * dy))
     h = _octile(dx, dy)
-    if kind == 2:
+    if lm is not None:
         b = _landmark_bound(lm, lmg, u)
         if b > h:
             h = b
     return h
-
-
-NO_LANDMARKS = np.zeros((0, 1), np.float64)
-NO_LANDMARK_GOAL = np.zeros(0, np.float64)
 
 
 @njit(cache=True, inline="always")
@@ -215,8 +212,7 @@ _DX8 = np.array([1, 1, 0, -1, -1, -1, 0, 1], np.int64)
 _DY8 = np.array([0, 1, 1, 1, 0, -1, -1, -1], np.int64)
 
 
-def astar_cells(free, wp, start, goal, corner_cutting, heuristic, lm=NO_LANDMARKS,
-                lmg=NO_LANDMARK_GOAL):
+def astar_cells(free, wp, start, goal, corner_cutting, heuristic, lm=None, lmg=None):
     """Basic A* (paper eq. 1-2) over the 8-connected padded grid; ``heuristic`` as in
     :func:`astar_jps`.
 
@@ -522,7 +518,7 @@ def release_jps_scratch() -> None:
     _JPS_SCRATCH.clear()
 
 
-def astar_jps(free, wp, start, goal, heuristic, lm=NO_LANDMARKS, lmg=NO_LANDMARK_GOAL):
+def astar_jps(free, wp, start, goal, heuristic, lm=None, lmg=None):
     """Jump point search on the padded flat ``free`` grid (row width ``wp``), no corner
     cutting; ``heuristic`` 0 = octile, 1 = Euclidean, 2 = landmarks ``lm`` (distances from
     each landmark, ``(L, n)``) with ``lmg`` their distances to the goal. Returns

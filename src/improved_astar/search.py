@@ -345,7 +345,7 @@ def plan(
     used_mode = mode if method == "improved" else None
 
     t0 = time.perf_counter()
-    lm, lmg = K.NO_LANDMARKS, K.NO_LANDMARK_GOAL
+    lm = lmg = None
     if heuristic == "landmarks":
         marks = landmarks_for(grid, diagonal=diagonal)
         lm, lmg = marks.distances, marks.goal_distances(g_idx)
