@@ -251,6 +251,35 @@ def test_heap_pops_in_key_then_tie_order():
         assert list(order) == sorted(range(size), key=lambda i: (keys[i], ties[i]))
 
 
+@njit
+def _compact_then_pop(keys, nodes, state):
+    """Paper-mode bookkeeping: each push stamps its node with its seq; compact, pop all."""
+    h = np.empty((keys.shape[0] + 16, 3), np.float64)
+    stamp = np.full(state.shape[0], -1.0)
+    n = 0
+    for i in range(keys.shape[0]):
+        stamp[nodes[i]] = float(i)
+        n = K._push_in(h, n, keys[i], float(i), nodes[i])
+    n = K._compact(h, n, state, stamp)
+    out = np.empty(n, np.int64)
+    for i in range(n):
+        _, _, tie, n = K._pop(h, n)
+        out[i] = np.int64(tie)
+    return out
+
+
+def test_paper_heap_compaction_keeps_the_live_entries_in_pop_order():
+    rng = np.random.default_rng(8)
+    for size in (1, 5, 300, 3000):
+        keys = rng.integers(0, 25, size).astype(float)
+        nodes = rng.integers(0, max(size // 3, 1), size)
+        state = np.where(rng.random(size) < 0.2, K.CLOSED, K.OPEN).astype(np.uint8)
+        last = {int(v): i for i, v in enumerate(nodes)}  # a node's live entry: its last push
+        live = [i for v, i in last.items() if state[v] != K.CLOSED]
+        assert list(_compact_then_pop(keys, nodes, state)) == sorted(live, key=lambda i: (
+            keys[i], i))
+
+
 @pytest.mark.parametrize("k", [0.0, 2.0, 10.0])
 def test_lattice_in_chunks_equals_one_run(k):
     """Chunked runs stop mid-way with states on the fast stack (kept between runs) and in the

@@ -122,6 +122,44 @@ def heap_push(h, n, key, tie, val):
     return _push(h, n, key, tie, val)
 
 
+@njit(cache=True, inline="always")
+def _push_in(h, n, key, tie, val):
+    """Push into a heap with room for it (no growth, so the array is never reassigned)."""
+    i = n
+    while i > 0:
+        p = (i - 1) >> 1
+        if _less(key, tie, h[p, 0], h[p, 1]):
+            h[i, 0] = h[p, 0]
+            h[i, 1] = h[p, 1]
+            h[i, 2] = h[p, 2]
+            i = p
+        else:
+            break
+    h[i, 0] = key
+    h[i, 1] = tie
+    h[i, 2] = val
+    return n + 1
+
+
+@njit(cache=True)
+def _compact(h, n, state, stamp):
+    """Drop the stale entries of a paper-mode heap (closed nodes, or a seq that is not the
+    node's stamp) and restore the heap order; returns the new size. (key, seq) is a strict
+    total order, so the pops that follow are the same as without compaction."""
+    m = 0
+    for i in range(n):
+        v = np.int64(h[i, 2])
+        if state[v] != CLOSED and h[i, 1] == stamp[v]:
+            h[m, 0] = h[i, 0]
+            h[m, 1] = h[i, 1]
+            h[m, 2] = h[i, 2]
+            m += 1
+    k = 0
+    for i in range(m):  # re-insert in place: entry i sifts up within the first i + 1 rows
+        k = _push_in(h, k, h[i, 0], h[i, 1], h[i, 2])
+    return m
+
+
 def new_heap(capacity: int = 1024) -> np.ndarray:
     return np.empty((capacity, 3), np.float64)
 
@@ -592,15 +630,18 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, k, lm, lmg):
     offs = _DY8 * wp + _DX8
     gx = goal % wp
     gy = goal // wp
-    heap = np.empty((1024, 3), np.float64)
+    # Fixed capacity, never reassigned in the loop (a growing heap returned by every push
+    # costs ~20 % here): n + 16 rows hold every live entry - at most one per open node, the
+    # one whose seq is the node's stamp - and _compact drops the stale ones when it fills up.
+    heap = np.empty((n + 16, 3), np.float64)
     hn = 0
     seq = 0.0
     g[start] = 0.0
     parent[start] = -1
     state[start] = OPEN
     stamp[start] = seq
-    heap, hn = _push(heap, hn, _h(heuristic, start % wp - gx, start // wp - gy, lm, lmg, start),
-                     seq, start)
+    hn = _push_in(heap, hn, _h(heuristic, start % wp - gx, start // wp - gy, lm, lmg, start),
+                  seq, start)
     # k * angleCost for (move into v, move out of v), evaluated exactly as eq. 5 is written so
     # F is bit-for-bit the textbook value; row 8: v is the start (no previous move, cost 0)
     kpen = np.zeros((9, 8), np.float64)
@@ -629,7 +670,7 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, k, lm, lmg):
             held = -1
         else:
             if held >= 0:
-                heap, hn = _push(heap, hn, held_f, held_seq, held)
+                hn = _push_in(heap, hn, held_f, held_seq, held)
                 held = -1
             v, key, tie, hn = _pop(heap, hn)
         if state[v] == CLOSED or tie != stamp[v]:
@@ -638,6 +679,8 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, k, lm, lmg):
         expansions += 1
         if v == goal:
             return _trace(parent, v), g[v], expansions
+        if hn + 9 > heap.shape[0]:  # room for this expansion's pushes and the held entry
+            hn = _compact(heap, hn, state, stamp)
         gv = g[v]
         a = arrive[v]
         vx = v % wp
@@ -664,10 +707,10 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, k, lm, lmg):
                 if held < 0:
                     held, held_f, held_seq = u, f, seq
                 elif f < held_f:  # a later push only wins on a strictly smaller F
-                    heap, hn = _push(heap, hn, held_f, held_seq, held)
+                    hn = _push_in(heap, hn, held_f, held_seq, held)
                     held, held_f, held_seq = u, f, seq
                 else:
-                    heap, hn = _push(heap, hn, f, seq, u)
+                    hn = _push_in(heap, hn, f, seq, u)
     return np.empty(0, np.int64), INF, expansions
 
 
