@@ -14,6 +14,7 @@ from improved_astar.bench.ompl_log import (
     add_run_properties,
     build_database,
     format_value,
+    merge_logs,
 )
 
 
@@ -110,3 +111,52 @@ def test_format_value():
     assert format_value(0.1, "REAL") == "0.1" and float(format_value(1 / 3, "REAL")) == 1 / 3
     assert format_value(math.inf, "REAL") == "nan" and format_value(None, "INTEGER") == "nan"
     assert format_value(True, "BOOLEAN") == "1" and format_value(4.0, "INTEGER") == "4"
+
+
+def _with_experiment_properties(log, seed, job):
+    """The log as one harness job writes it: experiment properties first."""
+    lines = log.split("\n")
+    at = next(i for i, ln in enumerate(lines) if ln.startswith("Experiment "))
+    old = next((i for i, ln in enumerate(lines) if ln.endswith(" experiment properties")), None)
+    if old is not None:  # the wheel writes an (empty) list of its own
+        del lines[old:old + 1 + int(lines[old].split()[0])]
+    lines[at + 1:at + 1] = ["3 experiment properties", "job_id VARCHAR(16) = " + job,
+                            "problem VARCHAR(64) = p", f"run_seed INTEGER = {seed}"]
+    return "\n".join(lines)
+
+
+def test_merged_jobs_are_one_experiment_with_planners_side_by_side(two_planner_log, tmp_path):
+    jobs = [_with_experiment_properties(two_planner_log, seed, f"job{seed}") for seed in (3, 4)]
+    merged = merge_logs(jobs)
+    (tmp_path / "merged.log").write_text(merged)
+    db = build_database(tmp_path / "merged.db", [tmp_path / "merged.log"])
+    rows, progress = runs_of(db)
+    single, single_progress = runs_of(build_database(tmp_path / "single.db",
+                                                     [_write(tmp_path, jobs[0])]))
+    assert len(rows) == 8 and progress == 2 * single_progress > 0  # RRT*'s, of both jobs
+    by_planner = {}
+    for r in rows:
+        by_planner.setdefault(r["planner"], []).append(r["run_seed"])
+    assert by_planner == {"geometric_RRTConnect": [3, 3, 4, 4], "geometric_RRTstar": [3, 3, 4, 4]}
+    con = sqlite3.connect(str(db))
+    [(n, problem)] = con.execute("SELECT COUNT(*), problem FROM experiments").fetchall()
+    cols = [c[1] for c in con.execute("PRAGMA table_info(experiments)")]
+    con.close()
+    assert n == 1 and problem == "p" and "job_id" not in cols  # differing text: dropped
+    # the runs of one job's log are unchanged
+    assert [r["time"] for r in rows if r["run_seed"] == 3] == [r["time"] for r in single]
+
+
+def _write(tmp_path, text):
+    path = tmp_path / "single.log"
+    path.write_text(text)
+    return path
+
+
+def test_merge_rejects_different_experiments(two_planner_log):
+    other = two_planner_log.replace("Experiment splice", "Experiment other", 1)
+    with pytest.raises(ValueError, match="different experiments"):
+        merge_logs([two_planner_log, other])
+    with pytest.raises(ValueError, match="no logs"):
+        merge_logs([])
+    assert merge_logs([two_planner_log]).count("geometric_RRTstar") == 1

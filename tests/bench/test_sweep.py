@@ -31,8 +31,8 @@ def small_jobs(planners=("astar", "improved_k2_exact", "thetastar", "rrtconnect"
 def comparable(db):
     """Runs joined to their job, minus what legitimately changes between two sweeps
     (timings, memory, row ids)."""
-    rows = read_table(db, "SELECT experiments.job_id, plannerConfigs.name AS planner, runs.* "
-                          "FROM runs JOIN experiments ON runs.experimentid = experiments.id "
+    rows = read_table(db, "SELECT experiments.name AS problem, plannerConfigs.name AS planner, "
+                          "runs.* FROM runs JOIN experiments ON runs.experimentid = experiments.id "
                           "JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id "
                           "ORDER BY runs.id")
     drop = {"id", "experimentid", "plannerid", "time", "memory"}
@@ -52,10 +52,15 @@ def test_database_loads_with_ompl_tools_and_has_our_properties(swept, tmp_path):
     jobs, out, result = swept
     assert (result.total, result.ran, result.failed) == (8, 8, 0)
     db = result.database
-    exps = read_table(db, "SELECT job_id FROM experiments ORDER BY id")
-    assert [e["job_id"] for e in exps] == [j.job_id for j in jobs]  # job order
+    # one experiment per problem, in job order, with every planner's runs side by side
+    exps = read_table(db, "SELECT id, name FROM experiments ORDER BY id")
+    assert [e["name"] for e in exps] == PROBLEMS
+    per_exp = read_table(db, "SELECT experimentid, COUNT(DISTINCT plannerid) AS planners, "
+                             "COUNT(*) AS runs FROM runs GROUP BY experimentid")
+    assert [(r["planners"], r["runs"]) for r in per_exp] == [(4, 4), (4, 4)]
     runs = read_table(db, "SELECT * FROM runs")
     assert len(runs) == 8
+    assert sorted(r["run_seed"] for r in runs) == sorted(j.seed for j in jobs)
     for run in runs:
         assert run["solved"] == 1
         for pipe in PIPES:
@@ -63,8 +68,9 @@ def test_database_loads_with_ompl_tools_and_has_our_properties(swept, tmp_path):
                 assert run[f"{pipe}_{m}"] is not None, (pipe, m)
     # Planner Arena's views exist
     assert read_table(db, "SELECT * FROM bestPlannerConfigs")
-    # OMPL's own command-line tool builds the same runs from our logs
-    logs = sorted((out / "logs").glob("*.log"))
+    # OMPL's own command-line tool builds the same runs from our experiment logs
+    logs = sorted((out / "experiments").glob("*.log"))
+    assert len(logs) == len(PROBLEMS)
     script = [sys.executable, "-m", "ompl.ompl_benchmark_statistics"]
     proc = subprocess.run([*script, *map(str, logs), "-d", str(tmp_path / "cli.db")],
                           capture_output=True, text=True, timeout=60)
@@ -82,11 +88,13 @@ def test_csv_agrees_with_the_database(swept):
         rows = list(csv.DictReader(fh))
     assert len(rows) == 8 * len(PIPES)
     db_rows = read_table(result.database,
-                         "SELECT experiments.job_id, runs.* FROM runs JOIN experiments "
-                         "ON runs.experimentid = experiments.id")
-    by_job = {r["job_id"]: r for r in db_rows}
+                         "SELECT experiments.name AS problem, plannerConfigs.name AS planner, "
+                         "runs.* FROM runs JOIN experiments ON runs.experimentid = experiments.id "
+                         "JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id")
+    by_run = {(r["problem"], r["planner"], r["run_seed"]): r for r in db_rows}
+    assert len(by_run) == len(db_rows)
     for row in rows:
-        run = by_job[row["job_id"]]
+        run = by_run[(row["problem"], f"geometric_{row['planner']}", int(row["seed"]))]
         key = row["pipeline"]
         for m in METRICS:
             assert float(row[m]) == pytest.approx(run[f"{key}_{m}"], rel=1e-12, abs=1e-12), m
@@ -186,7 +194,7 @@ def test_failing_runs_are_recorded_and_the_sweep_goes_on(tmp_path):
 
 def metrics_of(db):
     rows = comparable(db)
-    return sorted((r["job_id"], r["planner"], tuple(v for k, v in sorted(r.items())
+    return sorted((r["problem"], r["planner"], tuple(v for k, v in sorted(r.items())
                                                     if not isinstance(v, float) or
                                                     math.isfinite(v))) for r in rows)
 

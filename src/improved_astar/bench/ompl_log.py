@@ -18,9 +18,11 @@ import math
 import re
 import sqlite3
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 
-__all__ = ["LogFormatError", "add_run_properties", "build_database", "format_value"]
+__all__ = ["LogFormatError", "add_run_properties", "build_database", "format_value",
+           "merge_logs"]
 
 _TYPES = ("REAL", "INTEGER", "BOOLEAN")
 _COUNT = re.compile(r"^(\d+) (planners|common properties|properties for each run|runs|"
@@ -116,6 +118,145 @@ def add_run_properties(log: str, planner_runs: dict[str, Sequence[dict[str, tupl
     if missing:
         raise ValueError(f"planners not in the log: {sorted(missing)}")
     return "\n".join(lines)
+
+
+# -- one experiment from many logs ----------------------------------------------------------
+_EXP_PROP = re.compile(r"^(\S+) (\S+) = (.*)$")
+
+
+@dataclass
+class _Block:
+    """One planner block of a log, as line lists."""
+
+    name: str
+    common: list[str]
+    props: list[str]
+    runs: list[str]
+    progress_props: list[str] | None = None
+    progress_runs: list[str] = field(default_factory=list)
+
+    def key(self) -> tuple:
+        return (self.name, tuple(self.common), tuple(self.props),
+                None if self.progress_props is None else tuple(self.progress_props))
+
+    def lines(self) -> list[str]:
+        out = [self.name, f"{len(self.common)} common properties", *self.common,
+               f"{len(self.props)} properties for each run", *self.props,
+               f"{len(self.runs)} runs", *self.runs]
+        if self.progress_props is not None:
+            out += [f"{len(self.progress_props)} progress properties for each run",
+                    *self.progress_props, f"{len(self.progress_runs)} runs",
+                    *self.progress_runs]
+        return out + ["."]
+
+
+def _parse(log: str) -> tuple[list[str], list[tuple[str, str, str]], int, list[_Block]]:
+    """``(head lines, experiment properties (name, type, value), index of the properties
+    in the head or -1, planner blocks)`` of one log."""
+    lines = log.rstrip("\n").split("\n")
+    try:
+        i = max(n for n, ln in enumerate(lines) if ln.startswith("|>>>")) + 1
+    except ValueError:
+        raise LogFormatError("no '|>>>' block end: not an OMPL benchmark log") from None
+    while i < len(lines) and not lines[i].strip().endswith(" planners"):
+        i += 1
+    if i == len(lines):
+        raise LogFormatError("no '<n> planners' line")
+    head = lines[:i]
+    props, at = [], -1
+    for n, ln in enumerate(head):
+        m = re.match(r"^(\d+) experiment properties$", ln.strip())
+        if m:
+            at = n
+            for entry in head[n + 1:n + 1 + int(m[1])]:
+                pm = _EXP_PROP.match(entry)
+                if pm is None:
+                    raise LogFormatError(f"bad experiment property line {entry!r}")
+                props.append((pm[1], pm[2], pm[3]))
+            break
+    n_planners = _count(lines[i], "planners")
+    i += 1
+    blocks = []
+    for _ in range(n_planners):
+        name = lines[i]
+        n = _count(lines[i + 1], "common properties")
+        common = lines[i + 2:i + 2 + n]
+        i += 2 + n
+        n = _count(lines[i], "properties for each run")
+        decl = lines[i + 1:i + 1 + n]
+        i += 1 + n
+        n = _count(lines[i], "runs")
+        block = _Block(name, common, decl, lines[i + 1:i + 1 + n])
+        i += 1 + n
+        if lines[i].strip() != ".":
+            n = _count(lines[i], "progress properties for each run")
+            block.progress_props = lines[i + 1:i + 1 + n]
+            i += 1 + n
+            n = _count(lines[i], "runs")
+            block.progress_runs = lines[i + 1:i + 1 + n]
+            i += 1 + n
+        if lines[i].strip() != ".":
+            raise LogFormatError(f"{name}: expected '.' at the end of the planner block")
+        i += 1
+        blocks.append(block)
+    return head, props, at, blocks
+
+
+def merge_logs(logs: Sequence[str]) -> str:
+    """One OMPL benchmark log (one experiment) from logs of the same experiment.
+
+    Runs of the same planner block (same name, settings and properties) are concatenated, so
+    Planner Arena shows the planners side by side. Numeric experiment properties (a job's run
+    seed) become run properties of each of its runs; the others are kept when equal in all
+    logs and dropped otherwise (a job's id, its planner). The head (set-up, CPU, seed) is the
+    first log's; "runs per planner" is the largest count and the collection time the sum.
+    """
+    if not logs:
+        raise ValueError("no logs to merge")
+    parsed = [_parse(text) for text in logs]
+    names = {next((ln for ln in head if ln.startswith("Experiment ")), "") for head, *_ in parsed}
+    if len(names) != 1:
+        raise ValueError(f"logs of different experiments: {sorted(names)}")
+    all_props = [props for _, props, _, _ in parsed]
+    typed = [{(nm, ty) for nm, ty, _ in props} for props in all_props]
+    per_run = [(nm, ty) for nm, ty, _ in all_props[0]
+               if ty in ("INTEGER", "REAL") and all((nm, ty) in t for t in typed)]
+    common = [p for p in all_props[0] if (p[0], p[1]) not in per_run
+              and all(p in other for other in all_props[1:])]
+    merged: dict[tuple, _Block] = {}
+    total_time = 0.0
+    for head, props, _, blocks in parsed:
+        values = {(nm, ty): v for nm, ty, v in props}
+        extra = "".join(f"{values[p]}; " for p in per_run)
+        for ln in head:
+            m = re.match(r"^(\S+) seconds spent to collect the data$", ln.strip())
+            if m:
+                total_time += float(m[1])
+        for b in blocks:
+            b.props = b.props + [f"{nm} {ty}" for nm, ty in per_run]
+            b.runs = [run + extra for run in b.runs]
+            into = merged.get(b.key())
+            if into is None:
+                merged[b.key()] = b
+            else:
+                into.runs += b.runs
+                into.progress_runs += b.progress_runs
+    head, _, at, _ = parsed[0]
+    out = list(head)
+    if at >= 0:
+        n_old = len(all_props[0])
+        out[at:at + 1 + n_old] = [f"{len(common)} experiment properties",
+                                  *(f"{nm} {ty} = {v}" for nm, ty, v in common)]
+    runs_per = max(len(b.runs) for b in merged.values()) if merged else 0
+    for n, ln in enumerate(out):
+        if re.match(r"^\S+ runs per planner$", ln.strip()):
+            out[n] = f"{runs_per} runs per planner"
+        elif re.match(r"^\S+ seconds spent to collect the data$", ln.strip()):
+            out[n] = f"{total_time:g} seconds spent to collect the data"
+    out.append(f"{len(merged)} planners")
+    for b in merged.values():
+        out += b.lines()
+    return "\n".join(out) + "\n"
 
 
 def build_database(db_path: str | Path, log_paths: Sequence[str | Path]) -> Path:

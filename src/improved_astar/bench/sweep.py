@@ -5,7 +5,9 @@ Output directory layout::
 
     results.jsonl     one JSON record per finished job, appended as runs finish
     logs/<id>.log     OMPL's benchmark log of that job, our properties included
-    results.db        the Planner Arena database (rebuilt from all logs, in job order)
+    experiments/*.log one OMPL log per experiment (problem x robot x time limit): the job logs
+                      merged, every planner's runs side by side, each run with its run_seed
+    results.db        the Planner Arena database (rebuilt from experiments/, in job order)
     runs.csv          one row per run and pipeline
     summary.md        median and 95 % interval per family x planner x pipeline x metric
     figures/          paths per map, box plots per metric, the k sweep
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -27,10 +30,11 @@ from typing import Any
 
 from .jobs import Job
 
-__all__ = ["SweepResult", "finalize", "load_records", "run_sweep"]
+__all__ = ["SweepResult", "finalize", "load_records", "run_sweep", "write_experiments"]
 
 RESULTS = "results.jsonl"
 LOGS = "logs"
+EXPERIMENTS = "experiments"
 DATABASE = "results.db"
 
 
@@ -110,6 +114,32 @@ def run_sweep(jobs: list[Job], out_dir: str | Path, engine, *, progress: bool = 
     return result
 
 
+def write_experiments(records: list[dict[str, Any]], out_dir: str | Path) -> list[Path]:
+    """One OMPL log per experiment - the jobs of one problem, robot and time limit, in job
+    order - merged from the job logs (:func:`.ompl_log.merge_logs`), under ``experiments/``
+    (rewritten every time). Returns their paths."""
+    from .ompl_log import merge_logs
+
+    out = Path(out_dir)
+    folder = out / EXPERIMENTS
+    folder.mkdir(parents=True, exist_ok=True)
+    for old in folder.glob("*.log"):
+        old.unlink()
+    groups: dict[tuple, list[str]] = {}
+    for r in records:
+        if r.get("status") == "ok":
+            key = (r["problem"], r["robot"], r["time_limit"])
+            groups.setdefault(key, []).append(r["job_id"])
+    paths = []
+    for n, ((problem, robot, limit), ids) in enumerate(groups.items()):
+        slug = re.sub(r"[^A-Za-z0-9.]+", "_", f"{problem}_{robot}_{limit:g}s").strip("_")
+        path = folder / f"{n:03d}_{slug}.log"
+        texts = [(out / LOGS / f"{i}.log").read_text() for i in ids]
+        _write_atomic(path, merge_logs(texts))
+        paths.append(path)
+    return paths
+
+
 def finalize(jobs: list[Job], out_dir: str | Path, *, figures: bool = True,
              max_path_figures: int = 12) -> Path:
     """Build ``results.db``, ``runs.csv``, ``summary.md`` and ``figures/`` from the records of
@@ -120,8 +150,7 @@ def finalize(jobs: list[Job], out_dir: str | Path, *, figures: bool = True,
     out = Path(out_dir)
     records = load_records(out)
     ordered = [records[j.job_id] for j in jobs if j.job_id in records]
-    logs = [out / LOGS / f"{r['job_id']}.log" for r in ordered if r.get("status") == "ok"]
-    db = build_database(out / DATABASE, logs)
+    db = build_database(out / DATABASE, write_experiments(ordered, out))
     report.add_error_table(db, [r for r in ordered if r.get("status") != "ok"])
     report.write_csv(ordered, out / "runs.csv")
     report.write_summary(ordered, out / "summary.md")
