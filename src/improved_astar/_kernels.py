@@ -8,19 +8,27 @@ neighbour lookups need no bounds checks, and cell ``(x, y)`` of the map is flat 
 ``(y + PAD) * Wp + (x + PAD)`` with ``Wp = W + 2 * PAD``. ``free`` arrays are ``uint8``
 (1 = free).
 
-Priority queues are binary heaps over parallel arrays ordered by ``(key, tie)``
-lexicographically; they grow by doubling, so every push returns the (possibly new) arrays.
-Duplicates are pushed instead of decreasing keys; stale entries are skipped when popped.
+Priority queues are binary heaps of ``(key, tie, value)`` rows ordered by ``(key, tie)``
+lexicographically. Most grow by doubling, so every push returns the (possibly new) array;
+paper mode's has a fixed capacity instead (a reassigned array costs ~20 % there) and drops
+its stale entries when full. Duplicates are pushed instead of decreasing keys; stale entries
+are skipped when popped.
 
 Speed notes (measured with ``benchmarks/bench_search.py``): basic A* without corner cutting
 runs as jump point search; the heap deletes bottom-up with branch-free comparisons; A* with a
 consistent heuristic sends successors whose f equals the current one to a LIFO stack instead
 of the heap; paper mode keeps its best new entry out of the heap while it is the next pop
-(exact order kept); the lattice prunes dominated (cell, heading) states. Tried and dropped
-because they did not pay here: JPS+ jump tables per map (the lookups cost what the scans
-cost on random maps, plus ~70 ms per 1000 x 1000 map to build), records instead of parallel
-arrays, transparent huge pages and int32 parents for the lattice arrays, a 4-ary heap, and
-the paper-mode held entry in JPS.
+(exact order kept); the lattice prunes dominated (cell, heading) states and keeps a cell's
+costs in one cache line. Tried and dropped because they did not pay here: JPS+ jump tables
+per map (the lookups cost what the scans cost on random maps, plus ~70 ms per 1000 x 1000 map
+to build), records instead of parallel arrays, transparent huge pages and int32 parents for
+the lattice arrays, a 4-ary heap, the paper-mode held entry in JPS, a bucket queue (exact
+order; 15-200 % slower than the heap for paper mode, whose open list stays small), a
+fixed-capacity heap for JPS (8 %) and the lattice (none), pruning lattice reversals (no
+fewer expansions), and a lattice heuristic adding 0.25 k per direction change still needed
+(a min-link BFS: 25 % fewer states, but the BFS costs what they saved). Bidirectional search
+does not pay either: on the random 1000 x 1000 map MM must expand 373k cells where A* must
+expand 291k (scipy distances).
 """
 
 from __future__ import annotations
