@@ -63,9 +63,8 @@ def _less(k1, t1, k2, t2):
 
 
 @njit(cache=True, inline="always")
-def _push(h, n, key, tie, val):
-    if n == h.shape[0]:
-        h = _grow(h)
+def _push_in(h, n, key, tie, val):
+    """Push into a heap with room for it (no growth, so the array is never reassigned)."""
     i = n
     while i > 0:
         p = (i - 1) >> 1
@@ -79,7 +78,15 @@ def _push(h, n, key, tie, val):
     h[i, 0] = key
     h[i, 1] = tie
     h[i, 2] = val
-    return h, n + 1
+    return n + 1
+
+
+@njit(cache=True, inline="always")
+def _push(h, n, key, tie, val):
+    """Push, growing the heap when full; returns ``(heap, new size)``."""
+    if n == h.shape[0]:
+        h = _grow(h)
+    return h, _push_in(h, n, key, tie, val)
 
 
 @njit(cache=True, inline="always")
@@ -128,25 +135,6 @@ def _pop(h, n):
 def heap_push(h, n, key, tie, val):
     """Python-callable push (setup code only; kernels use the inlined one)."""
     return _push(h, n, key, tie, val)
-
-
-@njit(cache=True, inline="always")
-def _push_in(h, n, key, tie, val):
-    """Push into a heap with room for it (no growth, so the array is never reassigned)."""
-    i = n
-    while i > 0:
-        p = (i - 1) >> 1
-        if _less(key, tie, h[p, 0], h[p, 1]):
-            h[i, 0] = h[p, 0]
-            h[i, 1] = h[p, 1]
-            h[i, 2] = h[p, 2]
-            i = p
-        else:
-            break
-    h[i, 0] = key
-    h[i, 1] = tie
-    h[i, 2] = val
-    return n + 1
 
 
 @njit(cache=True)

@@ -52,75 +52,7 @@ def _count(line: str, what: str) -> int:
     return int(m[1])
 
 
-def add_run_properties(log: str, planner_runs: dict[str, Sequence[dict[str, tuple[str, object]]]]
-                       ) -> str:
-    """Return ``log`` with extra run properties spliced into planner blocks.
-
-    ``planner_runs`` maps a planner's name as the log writes it (``geometric_<name>``) to one
-    dict per run, in run order, of ``{property name: (TYPE, value)}`` with TYPE one of REAL,
-    INTEGER, BOOLEAN. Every run of a planner must have the same property names. Names become
-    database columns with spaces turned into ``_`` (OMPL's rule), so use letters, digits,
-    spaces and ``_`` only. Planners not named are left untouched.
-    """
-    lines = log.split("\n")
-    # the planner section starts after the last multi-line block (setup and CPU info)
-    try:
-        i = max(n for n, ln in enumerate(lines) if ln.startswith("|>>>")) + 1
-    except ValueError:
-        raise LogFormatError("no '|>>>' block end: not an OMPL benchmark log") from None
-    while i < len(lines) and not lines[i].strip().endswith(" planners"):
-        i += 1
-    if i == len(lines):
-        raise LogFormatError("no '<n> planners' line")
-    n_planners = _count(lines[i], "planners")
-    i += 1
-    seen = set()
-    for _ in range(n_planners):
-        name = lines[i]
-        i += 1
-        i += _count(lines[i], "common properties") + 1
-        n_props_at = i
-        n_props = _count(lines[i], "properties for each run")
-        i += 1 + n_props
-        n_runs = _count(lines[i], "runs")
-        runs_at = i + 1
-        i = runs_at + n_runs
-        extra = planner_runs.get(name)
-        if extra is not None:
-            seen.add(name)
-            if len(extra) != n_runs:
-                raise ValueError(f"{name}: {len(extra)} extra property rows for {n_runs} runs")
-            names = list(extra[0]) if extra else []
-            for prop in names:
-                if not re.fullmatch(r"[A-Za-z0-9_ ]+", prop):
-                    raise ValueError(f"property name {prop!r}: use letters, digits, spaces, _")
-                if extra[0][prop][0] not in _TYPES:
-                    raise ValueError(f"property {prop!r}: type must be one of {_TYPES}")
-            new_decl = [f"{prop} {extra[0][prop][0]}" for prop in names]
-            for r, run in enumerate(extra):
-                if list(run) != names:
-                    raise ValueError(f"{name}: run {r} has different property names")
-                vals = "".join(f"{format_value(v, t)}; " for t, v in run.values())
-                lines[runs_at + r] = lines[runs_at + r] + vals
-            lines[n_props_at] = f"{n_props + len(names)} properties for each run"
-            decl_at = n_props_at + 1 + n_props
-            lines[decl_at:decl_at] = new_decl
-            i += len(new_decl)
-            runs_at += len(new_decl)
-        # the block ends with '.' or with a progress section and then '.'
-        if lines[i].strip() != ".":
-            i += _count(lines[i], "progress properties for each run") + 1
-            i += _count(lines[i], "runs") + 1
-        if lines[i].strip() != ".":
-            raise LogFormatError(f"{name}: expected '.' at the end of the planner block")
-        i += 1
-    missing = set(planner_runs) - seen
-    if missing:
-        raise ValueError(f"planners not in the log: {sorted(missing)}")
-    return "\n".join(lines)
-
-
-# -- one experiment from many logs ----------------------------------------------------------
+# -- the log's structure ----------------------------------------------------------
 _EXP_PROP = re.compile(r"^(\S+) (\S+) = (.*)$")
 
 
@@ -202,6 +134,51 @@ def _parse(log: str) -> tuple[list[str], list[tuple[str, str, str]], int, list[_
     return head, props, at, blocks
 
 
+def add_run_properties(log: str, planner_runs: dict[str, Sequence[dict[str, tuple[str, object]]]]
+                       ) -> str:
+    """Return ``log`` with extra run properties spliced into planner blocks.
+
+    ``planner_runs`` maps a planner's name as the log writes it (``geometric_<name>``) to one
+    dict per run, in run order, of ``{property name: (TYPE, value)}`` with TYPE one of REAL,
+    INTEGER, BOOLEAN. Every run of a planner must have the same property names. Names become
+    database columns with spaces turned into ``_`` (OMPL's rule), so use letters, digits,
+    spaces and ``_`` only. Planners not named are left untouched.
+    """
+    head, _, _, blocks = _parse(log)
+    seen = set()
+    for block in blocks:
+        extra = planner_runs.get(block.name)
+        if extra is None:
+            continue
+        seen.add(block.name)
+        if len(extra) != len(block.runs):
+            raise ValueError(f"{block.name}: {len(extra)} extra property rows for "
+                             f"{len(block.runs)} runs")
+        names = list(extra[0]) if extra else []
+        for prop in names:
+            if not re.fullmatch(r"[A-Za-z0-9_ ]+", prop):
+                raise ValueError(f"property name {prop!r}: use letters, digits, spaces, _")
+            if extra[0][prop][0] not in _TYPES:
+                raise ValueError(f"property {prop!r}: type must be one of {_TYPES}")
+        for r, run in enumerate(extra):
+            if list(run) != names:
+                raise ValueError(f"{block.name}: run {r} has different property names")
+            block.runs[r] += "".join(f"{format_value(v, t)}; " for t, v in run.values())
+        block.props += [f"{prop} {extra[0][prop][0]}" for prop in names]
+    missing = set(planner_runs) - seen
+    if missing:
+        raise ValueError(f"planners not in the log: {sorted(missing)}")
+    return _join(head, blocks, log.endswith("\n"))
+
+
+# -- one experiment from many logs ----------------------------------------------------------
+def _join(head: list[str], blocks: list[_Block], newline: bool = True) -> str:
+    lines = [*head, f"{len(blocks)} planners"]
+    for b in blocks:
+        lines += b.lines()
+    return "\n".join(lines) + ("\n" if newline else "")
+
+
 def merge_logs(logs: Sequence[str]) -> str:
     """One OMPL benchmark log (one experiment) from logs of the same experiment.
 
@@ -253,10 +230,7 @@ def merge_logs(logs: Sequence[str]) -> str:
             out[n] = f"{runs_per} runs per planner"
         elif re.match(r"^\S+ seconds spent to collect the data$", ln.strip()):
             out[n] = f"{total_time:g} seconds spent to collect the data"
-    out.append(f"{len(merged)} planners")
-    for b in merged.values():
-        out += b.lines()
-    return "\n".join(out) + "\n"
+    return _join(out, list(merged.values()))
 
 
 def build_database(db_path: str | Path, log_paths: Sequence[str | Path]) -> Path:
