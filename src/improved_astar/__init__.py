@@ -8,6 +8,7 @@ FCL or SciPy load on first use, so ``import improved_astar`` stays fast for grid
 
 from importlib import import_module
 
+from .landmarks import Landmarks, landmarks_for
 from .maps import GridMap, MapFormatError, load_map
 from .scenarios import Scenario, load_scenarios
 from .search import LatticeResult, LatticeSearch, PlanningError, PlanResult, angle_cost, plan
@@ -56,6 +57,7 @@ def __dir__():
 
 __all__ = [
     "GridMap",
+    "Landmarks",
     "LatticeResult",
     "LatticeSearch",
     "MapFormatError",
@@ -64,6 +66,7 @@ __all__ = [
     "Scenario",
     "angle_cost",
     "load_map",
+    "landmarks_for",
     "load_scenarios",
     "plan",
     *_LAZY,
