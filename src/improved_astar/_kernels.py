@@ -63,9 +63,8 @@ def _less(k1, t1, k2, t2):
 
 
 @njit(cache=True, inline="always")
-def _push_in(h, n, key, tie, val):
-    """Push into a heap with room for it (no growth, so the array is never reassigned)."""
-    i = n
+def _sift_up(h, i, key, tie, val):
+    """Place entry (key, tie, val) at hole i or above it, moving larger parents down."""
     while i > 0:
         p = (i - 1) >> 1
         if _less(key, tie, h[p, 0], h[p, 1]):
@@ -78,6 +77,12 @@ def _push_in(h, n, key, tie, val):
     h[i, 0] = key
     h[i, 1] = tie
     h[i, 2] = val
+
+
+@njit(cache=True, inline="always")
+def _push_in(h, n, key, tie, val):
+    """Push into a heap with room for it (no growth, so the array is never reassigned)."""
+    _sift_up(h, n, key, tie, val)
     return n + 1
 
 
@@ -116,18 +121,7 @@ def _pop(h, n):
             h[i, 1] = h[c, 1]
             h[i, 2] = h[c, 2]
             i = c
-        while i > 0:
-            p = (i - 1) >> 1
-            if _less(lk, lt, h[p, 0], h[p, 1]):
-                h[i, 0] = h[p, 0]
-                h[i, 1] = h[p, 1]
-                h[i, 2] = h[p, 2]
-                i = p
-            else:
-                break
-        h[i, 0] = lk
-        h[i, 1] = lt
-        h[i, 2] = lv
+        _sift_up(h, i, lk, lt, lv)
     return val, key, tie, n
 
 
@@ -409,10 +403,7 @@ def _grow_keyed(h):
 
 
 @njit(cache=True, inline="always")
-def _push_keyed(h, n, key, val):
-    if n == h.shape[0]:
-        h = _grow_keyed(h)
-    i = n
+def _sift_up_keyed(h, i, key, val):
     while i > 0:
         p = (i - 1) >> 1
         if key < h[p, 0]:
@@ -423,6 +414,13 @@ def _push_keyed(h, n, key, val):
             break
     h[i, 0] = key
     h[i, 1] = val
+
+
+@njit(cache=True, inline="always")
+def _push_keyed(h, n, key, val):
+    if n == h.shape[0]:
+        h = _grow_keyed(h)
+    _sift_up_keyed(h, n, key, val)
     return h, n + 1
 
 
@@ -445,16 +443,7 @@ def _pop_keyed(h, n):
             h[i, 0] = h[c, 0]
             h[i, 1] = h[c, 1]
             i = c
-        while i > 0:
-            p = (i - 1) >> 1
-            if lk < h[p, 0]:
-                h[i, 0] = h[p, 0]
-                h[i, 1] = h[p, 1]
-                i = p
-            else:
-                break
-        h[i, 0] = lk
-        h[i, 1] = lv
+        _sift_up_keyed(h, i, lk, lv)
     return val, key, n
 
 
@@ -1110,11 +1099,6 @@ def _grow_stack(stack):
     out = np.empty(2 * stack.shape[0], np.int64)
     out[: stack.shape[0]] = stack
     return out
-
-
-@njit(cache=True)
-def trace(parent, node):
-    return _trace(parent, node)
 
 
 @njit(cache=True)
