@@ -943,12 +943,13 @@ def lattice_run(max_expansions,
             s, f_min, tie, hn = _pop(heap, hn)
             if s < n_states and (st[s] & 3 == CLOSED or -tie != g[s]):
                 continue
+        virtual = s >= n_states  # a start without heading
+        c = s - n_states if virtual else s >> shift
+        if virtual and vdone[c]:
+            continue
         if max_expansions >= 0:
             # a bounded run: the successors' distances to the goal are computed first, within
             # the budget (backward expansions count), so that run() returns on time
-            c = s - n_states if s >= n_states else s >> shift
-            if s >= n_states and vdone[c]:
-                continue
             known = True
             for j in range(m_count):
                 u = c + offs[j]
@@ -966,17 +967,13 @@ def lattice_run(max_expansions,
                 counters[6] = sn + 1
                 f_last[0] = f_min
                 return RUNNING, heap, bheap, stack
-        if s >= n_states:  # a start without heading
-            c = s - n_states
-            if vdone[c]:
-                continue
+        if virtual:
             vdone[c] = 1
             a = m_count
             gs = 0.0
             code = FROM_START
         else:
             st[s] = (st[s] & 0xFC) | CLOSED
-            c = s >> shift
             a = s & hmask
             gs = g[s]
             code = a
