@@ -34,7 +34,7 @@ from improved_astar import (
     make_space_information,
     path_to_array,
 )
-from improved_astar.ompl_support import make_state
+from improved_astar.ompl import make_state
 
 
 def xy_length(path: og.PathGeometric) -> float:

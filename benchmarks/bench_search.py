@@ -51,9 +51,9 @@ from scipy.sparse.csgraph import dijkstra
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
 
-from improved_astar import _kernels  # noqa: E402
 from improved_astar.maps import GridMap  # noqa: E402
 from improved_astar.search import plan  # noqa: E402
+from improved_astar.search.astar import release_jps_scratch  # noqa: E402
 
 TARGETS = {"astar": 1.0, "astar (1st)": 1.0, "astar (cold)": 1.0, "astar lm (1st)": 1.0,
            "astar lm": 1.0, "paper k=2": 1.5, "paper k=2 lm": 1.5, "exact k=2": 10.0}
@@ -167,7 +167,7 @@ def run_first_astar(occ, start, goal, _grid):
 
 
 def run_cold_astar(occ, start, goal, _grid):
-    _kernels.release_jps_scratch()
+    release_jps_scratch()
     return ours(method="astar")(occ, start, goal, GridMap(occ))
 
 
@@ -277,8 +277,9 @@ SMALL_METHODS = {
 
 def small_maps():
     """The paper's four 20 x 20 maps shipped in examples/maps (paper.scen: start, goal)."""
-    from improved_astar.maps import load_map
     from improved_astar.scenarios import load_scenarios
+
+    from improved_astar.maps import load_map
     folder = REPO / "examples" / "maps"
     maps = []
     if (folder / "paper.scen").exists():

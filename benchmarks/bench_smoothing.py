@@ -38,9 +38,9 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
 
 from improved_astar.maps import GridMap  # noqa: E402
-from improved_astar.ompl_support import array_to_path, make_space_information  # noqa: E402
+from improved_astar.ompl import RK4Smoother, array_to_path, make_space_information  # noqa: E402
 from improved_astar.search import plan  # noqa: E402
-from improved_astar.smoothing import RK4Smoother, smooth_rk4  # noqa: E402
+from improved_astar.smoothing import smooth_rk4  # noqa: E402
 
 
 def log(msg: str) -> None:

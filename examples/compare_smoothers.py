@@ -30,8 +30,8 @@ import numpy as np
 
 from improved_astar import load_map, load_scenarios, path_is_free, plan
 from improved_astar.metrics import path_metrics
-from improved_astar.ompl_support import array_to_path, make_space_information, path_to_array
-from improved_astar.smoothing import simplify_path, smooth_rk4
+from improved_astar.ompl import array_to_path, make_space_information, path_to_array, simplify_path
+from improved_astar.smoothing import smooth_rk4
 
 MAPS = Path(__file__).resolve().parent / "maps"
 SMOOTHERS = ("rk4", "reduceVertices", "partialShortcutPath", "smoothBSpline",

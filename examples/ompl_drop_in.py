@@ -29,7 +29,7 @@ from improved_astar import (
     make_space_information,
     path_to_array,
 )
-from improved_astar.ompl_support import make_state
+from improved_astar.ompl import make_state
 
 
 def make_problem():

@@ -1,12 +1,42 @@
+"""The improved-astar console script."""
+
 from __future__ import annotations
 
 import json
 import subprocess
 import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
 
 from improved_astar.cli import main
+from tests.conftest import PAPER_MAPS
+from tests.reference import dense_free
 
-from .conftest import PAPER_MAPS
+
+def test_cli_plan_smooth_option(capsys, tmp_path):
+    import json
+
+    from improved_astar.cli import main
+
+    maps = Path(__file__).resolve().parents[1] / "examples" / "maps"
+    args = ["plan", str(maps / "random20.yaml"), "--start", "0", "0", "--goal", "19", "19"]
+    assert main(args + ["--smooth", "reduceVertices,rk4", "--json",
+                        "--plot", str(tmp_path / "p.png")]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    (entry,) = payload["smoothed"]
+    assert entry["label"].endswith("+ reduceVertices+rk4")
+    pts = np.array(entry["points"])
+    from improved_astar.maps import load_map
+
+    assert len(pts) > 2 and dense_free(pts, load_map(maps / "random20.yaml"))
+    assert entry["length"] <= payload["results"][0]["length"]
+    assert (tmp_path / "p.png").stat().st_size > 0
+    with pytest.raises(SystemExit):
+        main(args + ["--smooth", "rk4,nope"])
+    assert "valid: reduceVertices" in capsys.readouterr().err
+
 
 MAP = str(PAPER_MAPS / "random20.yaml")
 

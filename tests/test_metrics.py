@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from improved_astar import GridMap, metrics
+from improved_astar import metrics
+from improved_astar.maps.grid import GridMap
 from improved_astar.metrics import path_metrics
 
 L_PATH = np.array([[0.5, 0.5], [1.5, 0.5], [2.5, 0.5], [2.5, 1.5], [2.5, 2.5]])  # one 90 deg
@@ -70,11 +71,9 @@ def test_min_clearance_is_continuous_not_vertex_only():
 def test_path_metrics_dict_and_bad_paths():
     m = path_metrics(L_PATH, GridMap(np.zeros((3, 3), bool)))
     assert m["nodes"] == 5 and m["key_waypoints"] == 3 and m["inflection_points"] == 1
-    assert m["total_turning_deg"] == pytest.approx(90.0)
-    assert set(m) == {"length", "nodes", "key_waypoints", "inflection_points",
-                      "curvature_sign_changes",
-                      "total_turning_deg", "max_turning_deg", "max_curvature", "smoothness",
-                      "min_clearance"}
+    assert m["total_turning"] == pytest.approx(math.pi / 2)
+    assert set(m) == {metric.name for metric in metrics.METRICS}
+    assert set(path_metrics(L_PATH)) == set(m) - {"min_clearance"}  # no grid, no clearance
     with pytest.raises(ValueError, match="NaN"):
         metrics.path_length([[0, 0], [np.nan, 1]])
     with pytest.raises(ValueError, match=r"\(N, 2\)"):

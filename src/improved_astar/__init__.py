@@ -1,44 +1,67 @@
 """improved_astar: improved A* (angle-change penalty) and RK4 path smoothing for OMPL.
 
-Data flow: map -> collision world -> search -> path -> smoothing -> metrics -> report.
+Data flow: map -> search -> path -> smoothing -> metrics -> report. The core (``maps``,
+``search``, ``smoothing``, ``metrics``, ``plotting``) never imports OMPL; ``improved_astar.ompl``
+adapts it to OMPL (spaces, the FCL validity checker, the ``ImprovedAStar`` planner, the RK4
+simplifier stage) and ``improved_astar.bench`` is the benchmark harness on top.
 
-The grid core (maps, search, metrics) imports eagerly and cheaply; names that need OMPL,
-FCL or SciPy load on first use, so ``import improved_astar`` stays fast for grid users.
+The grid core imports eagerly and cheaply; names that need OMPL, FCL or SciPy load on first
+use, so ``import improved_astar`` stays fast for grid users.
 """
 
 from importlib import import_module
 
-from .landmarks import Landmarks, landmarks_for
-from .maps import GridMap, MapFormatError, load_map
-from .scenarios import Scenario, load_scenarios
-from .search import LatticeResult, LatticeSearch, PlanningError, PlanResult, angle_cost, plan
+from .errors import (
+    ImprovedAStarError,
+    InvalidGoal,
+    InvalidStart,
+    MapFormatError,
+    ParameterError,
+    PlanningError,
+)
+from .maps import GridMap, Scenario, load_map, load_scenarios
+from .search import (
+    DEFAULT_K,
+    Diagonal,
+    Heuristic,
+    Landmarks,
+    LatticeResult,
+    LatticeSearch,
+    Method,
+    Mode,
+    PlanResult,
+    angle_cost,
+    landmarks_for,
+    plan,
+)
 
 __version__ = "0.1.0"
 
 _LAZY = {
     # obstacle distances and exact continuous checks (SciPy)
-    "DistanceField": "distance",
-    "distance_to_obstacles": "distance",
-    "path_is_free": "distance",
-    "segments_free": "distance",
-    # collision world and OMPL validity (FCL, OMPL)
-    "CollisionWorld": "collision",
-    "FCLValidityChecker": "collision",
-    "Footprint": "collision",
-    "free_layers": "collision",
-    # OMPL glue
-    "array_to_path": "ompl_support",
-    "make_space": "ompl_support",
-    "make_space_information": "ompl_support",
-    "path_to_array": "ompl_support",
-    # the OMPL planner
-    "ImprovedAStar": "planner",
-    "LatticeAStar": "planner",
-    # smoothing
-    "RK4Report": "smoothing",
-    "RK4Smoother": "smoothing",
-    "simplify_path": "smoothing",
-    "smooth_rk4": "smoothing",
+    "DistanceField": "smoothing.distance",
+    "distance_to_obstacles": "smoothing.distance",
+    "path_is_free": "smoothing.distance",
+    "segments_free": "smoothing.distance",
+    # the RK4 smoother (SciPy)
+    "RK4Params": "smoothing.rk4",
+    "RK4Report": "smoothing.rk4",
+    "smooth_rk4": "smoothing.rk4",
+    # OMPL: spaces and conversions
+    "array_to_path": "ompl.spaces",
+    "make_space": "ompl.spaces",
+    "make_space_information": "ompl.spaces",
+    "path_to_array": "ompl.spaces",
+    # OMPL: collision world and validity (FCL)
+    "CollisionWorld": "ompl.collision",
+    "Footprint": "ompl.collision",
+    "FCLValidityChecker": "ompl.validity",
+    "free_layers": "ompl.occupancy",
+    # OMPL: the planner and the simplifier stages
+    "ImprovedAStar": "ompl.planner",
+    "LatticeAStar": "ompl.planner",
+    "RK4Smoother": "ompl.rk4_stage",
+    "simplify_path": "ompl.pipelines",
 }
 
 
@@ -56,17 +79,26 @@ def __dir__():
 
 
 __all__ = [
+    "DEFAULT_K",
+    "Diagonal",
     "GridMap",
+    "Heuristic",
+    "ImprovedAStarError",
+    "InvalidGoal",
+    "InvalidStart",
     "Landmarks",
     "LatticeResult",
     "LatticeSearch",
     "MapFormatError",
+    "Method",
+    "Mode",
+    "ParameterError",
     "PlanResult",
     "PlanningError",
     "Scenario",
     "angle_cost",
-    "load_map",
     "landmarks_for",
+    "load_map",
     "load_scenarios",
     "plan",
     *_LAZY,

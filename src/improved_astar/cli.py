@@ -16,17 +16,16 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from .maps import GridMap, MapFormatError, load_map
-from .metrics import path_metrics
-from .scenarios import load_scenarios
-from .search import PlanningError, PlanResult, plan
+from .errors import ImprovedAStarError
+from .maps import GridMap, load_map, load_scenarios
+from .metrics import METRICS, Metric, path_metrics
+from .search.options import DEFAULT_K, Diagonal, Heuristic, Method, Mode, SearchOptions
+from .search.plan import PlanResult, plan
 
 PROG = "improved-astar"
-_METHOD_CHOICES = ("astar", "improved", "theta*")
-_REPO_MAPS = Path(__file__).resolve().parents[2] / "examples" / "maps"
 
 
-class CLIError(Exception):
+class CLIError(ImprovedAStarError):
     """An error worth one line to the user."""
 
 
@@ -45,29 +44,34 @@ def _run_methods(grid: GridMap, start, goal, args) -> list[tuple[str, PlanResult
     return out
 
 
-_COLUMNS = [("length", "length", "{:.2f}"), ("nodes", "nodes", "{:d}"),
-            ("key_waypoints", "key pts", "{:d}"), ("inflection_points", "inflect", "{:d}"),
-            ("curvature_sign_changes", "sign chg", "{:d}"),
-            ("total_turning_deg", "turn[deg]", "{:.0f}"),
-            ("max_curvature", "max curv", "{:.2f}"), ("min_clearance", "clearance", "{:.2f}"),
-            ("smoothness", "smooth", "{:.3f}")]
+class _Column:
+    """A table column that is not a path metric (the search's counters and times)."""
+
+    def __init__(self, name: str, short: str, fmt: str):
+        self.name, self.short, self._fmt = name, short, fmt
+
+    def format(self, value) -> str:
+        if value is None or (isinstance(value, float) and math.isnan(value)):
+            return "-"
+        return self._fmt.format(value)
 
 
-def format_table(rows: Sequence[tuple[str, dict]], extra: Sequence[tuple[str, str, str]] = ()
-                 ) -> str:
-    """Plain-text table: one row per (label, metrics dict)."""
-    cols = list(_COLUMNS) + list(extra)
+_TIMING = [_Column("expansions", "expanded", "{:d}"), _Column("time_ms", "time[ms]", "{:.2f}")]
+# the path metrics a table shows (all but the maximum turning, which the curvature tells)
+_TABLE_METRICS = [m for m in METRICS if m.name != "max_turning"]
+_WIDTH = 9
+
+
+def format_table(rows: Sequence[tuple[str, dict]],
+                 extra: Sequence[Metric | _Column] = ()) -> str:
+    """Plain-text table: one row per (label, metrics dict), a column per path metric (short
+    headings from :data:`improved_astar.metrics.METRICS`) and per ``extra`` column."""
+    cols = list(_TABLE_METRICS) + list(extra)
     width = max([len("path")] + [len(label) for label, _ in rows])
-    head = f"{'path':<{width}}  " + "  ".join(f"{title:>9}" for _, title, _ in cols)
+    head = f"{'path':<{width}}  " + "  ".join(f"{c.short:>{_WIDTH}}" for c in cols)
     lines = [head, "-" * len(head)]
     for label, m in rows:
-        cells = []
-        for key, _, fmt in cols:
-            v = m.get(key)
-            if v is None or (isinstance(v, float) and math.isnan(v)):
-                cells.append(f"{'-':>9}")
-            else:
-                cells.append(f"{fmt.format(v):>9}")
+        cells = [f"{c.format(m.get(c.name)):>{_WIDTH}}" for c in cols]
         lines.append(f"{label:<{width}}  " + "  ".join(cells))
     return "\n".join(lines)
 
@@ -80,12 +84,9 @@ def _result_metrics(grid: GridMap, r: PlanResult) -> dict:
     return m
 
 
-_TIMING = [("expansions", "expanded", "{:d}"), ("time_ms", "time[ms]", "{:.2f}")]
-
-
 def _parse_stages(text: str) -> list[str]:
     """``--smooth`` value: comma-separated simplifier stage names."""
-    from .smoothing import STAGES
+    from .ompl.pipelines import STAGES
 
     stages = [s.strip() for s in text.split(",") if s.strip()]
     bad = [s for s in stages if s not in STAGES]
@@ -99,8 +100,8 @@ def _parse_stages(text: str) -> list[str]:
 def _smooth_results(grid: GridMap, results, stages: list[str]) -> list[tuple[str, object, dict]]:
     """Each found path after the ``--smooth`` stages (point robot on the grid, through OMPL):
     ``(label, (M, 2) map points, metrics)``."""
-    from .ompl_support import array_to_path, make_space_information, path_to_array
-    from .smoothing import simplify_path
+    from .ompl.pipelines import simplify_path
+    from .ompl.spaces import array_to_path, make_space_information, path_to_array
 
     si = make_space_information(grid, kind="r2")
     out = []
@@ -149,18 +150,22 @@ def cmd_plan(args) -> int:
 
 
 def cmd_demo(args) -> int:
-    maps_dir = Path(args.maps)
+    from .data import paper_maps_dir
+
+    maps_dir = Path(args.maps) if args.maps is not None else paper_maps_dir()
     scen = maps_dir / "paper.scen"
     if not scen.is_file():
         raise CLIError(f"no paper.scen in {maps_dir} (pass --maps DIR)")
     out_dir = Path(args.out)
     from .plotting import plot_paths, save_figure
-    from .smoothing import smooth_rk4
+    from .smoothing.rk4 import smooth_rk4
 
     for sc in load_scenarios(scen):
         grid = load_map(maps_dir / sc.map_name)
-        basic = plan(grid, sc.start, sc.goal, method="astar", heuristic="euclidean")
-        improved = plan(grid, sc.start, sc.goal, method="improved", k=args.k, mode="exact")
+        basic = plan(grid, sc.start, sc.goal, method=Method.ASTAR,
+                     heuristic=Heuristic.EUCLIDEAN)
+        improved = plan(grid, sc.start, sc.goal, method=Method.IMPROVED, k=args.k,
+                        mode=Mode.EXACT)
         label = f"improved A* (k={args.k:g})"
         paths = {"basic A*": basic.path, label: improved.path}
         rows = [("basic A*", _result_metrics(grid, basic)),
@@ -181,14 +186,17 @@ def cmd_demo(args) -> int:
 
 
 def _add_search_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--method", nargs="+", choices=_METHOD_CHOICES, default=["improved"],
-                   help="one or more methods; several are overlaid in --plot (default improved)")
-    p.add_argument("--k", type=float, default=2.0, help="angle penalty scale (default 2)")
-    p.add_argument("--mode", choices=("exact", "paper"), default="exact",
+    d = SearchOptions()
+    p.add_argument("--method", nargs="+", choices=Method.values(), default=[d.method.value],
+                   help="one or more methods; several are overlaid in --plot "
+                        f"(default {d.method})")
+    p.add_argument("--k", type=float, default=d.k,
+                   help=f"angle penalty scale (default {d.k:g})")
+    p.add_argument("--mode", choices=Mode.values(), default=d.mode.value,
                    help="improved A*: exact (heading lattice) or paper (eq. 3-5 literally)")
-    p.add_argument("--diagonal", choices=("no-corner-cutting", "corner-cutting"),
-                   default="no-corner-cutting")
-    p.add_argument("--heuristic", choices=("octile", "euclidean"), default="octile")
+    p.add_argument("--diagonal", choices=Diagonal.values(), default=d.diagonal.value)
+    p.add_argument("--heuristic", choices=Heuristic.values(), default=d.heuristic.value,
+                   help="landmarks: for astar and paper mode, built on the first query")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -210,9 +218,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     d = sub.add_parser("demo", help="the paper's four maps: basic A*, improved A* and improved "
                                     "A* + RK4, with figures")
-    d.add_argument("--maps", default=str(_REPO_MAPS), help="folder with paper.scen and maps")
+    d.add_argument("--maps", default=None,
+                   help="folder with paper.scen and maps (default: the packaged paper maps)")
     d.add_argument("--out", default="out/demo", help="folder for the figures (default out/demo)")
-    d.add_argument("--k", type=float, default=2.0)
+    d.add_argument("--k", type=float, default=DEFAULT_K)
     d.set_defaults(func=cmd_demo)
 
     from .bench.cli import (  # light: their imports are lazy
@@ -238,7 +247,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (CLIError, PlanningError, MapFormatError, FileNotFoundError, ValueError) as exc:
+    except (ImprovedAStarError, FileNotFoundError) as exc:  # the user's input; bugs propagate
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -1,4 +1,5 @@
-"""Path metrics: the columns of every table the project prints.
+"""Path metrics: the columns of every table the project prints, in one registry
+(:data:`METRICS`) that the CLI, the benchmark harness's database and reports all read.
 
 All functions take a path as an ``(N, 2)`` float array of points in map coordinates (1 unit =
 1 cell; multiply lengths by ``grid.resolution`` for metres) and treat it as the polyline
@@ -30,7 +31,7 @@ curvature
     curvature turn/segment); compare paths sampled alike.
 clearance
     Distance (map units) from the path, as a continuous curve, to the nearest obstacle
-    square (see :mod:`improved_astar.distance`). The map border does not count: paths that
+    square (see :mod:`improved_astar.smoothing.distance`). The map border does not count: paths that
     start in a corner cell would otherwise all score 0.5.
 smoothness
     Total turning divided by length (radians per map unit): the mean absolute curvature. It
@@ -42,18 +43,24 @@ smoothness
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import ParameterError
 from .maps import GridMap
 
 __all__ = [
+    "METRICS",
+    "Metric",
     "curvature_sign_changes",
     "curvatures",
     "inflection_points",
     "key_waypoints",
     "max_curvature",
     "max_turning",
+    "metric",
     "min_clearance",
     "path_length",
     "path_metrics",
@@ -68,9 +75,9 @@ _ANGLE_TOL = 1e-9  # radians: below this a vertex counts as straight (float roun
 def _points(path) -> np.ndarray:
     p = np.asarray(path, dtype=float)
     if p.ndim != 2 or p.shape[1] != 2:
-        raise ValueError(f"a path must be an (N, 2) array, got shape {p.shape}")
+        raise ParameterError(f"a path must be an (N, 2) array, got shape {p.shape}")
     if not np.all(np.isfinite(p)):
-        raise ValueError("path contains NaN or infinite coordinates")
+        raise ParameterError("path contains NaN or infinite coordinates")
     if len(p) > 1:
         keep = np.ones(len(p), bool)
         keep[1:] = np.any(np.diff(p, axis=0) != 0, axis=1)
@@ -162,11 +169,11 @@ def min_clearance(path, grid: GridMap, *, spacing: float = 0.01) -> float:
     distance is 1-Lipschitz, the result exceeds the exact minimum by at most
     ``spacing / 2``. 0 when the path touches or enters an obstacle.
     """
-    from .distance import DistanceField
+    from .smoothing.distance import DistanceField
 
     p = _points(path)
     if spacing <= 0 or not math.isfinite(spacing):
-        raise ValueError(f"spacing must be a positive number, got {spacing}")
+        raise ParameterError(f"spacing must be a positive number, got {spacing}")
     samples = resample(p, spacing)
     return float(DistanceField.of(grid, border_is_obstacle=False).distance(samples).min())
 
@@ -184,25 +191,90 @@ def resample(path, spacing: float) -> np.ndarray:
     return np.concatenate(pieces)
 
 
-def path_metrics(path, grid: GridMap | None = None) -> dict[str, float]:
-    """Every metric above in one dict (clearance only when ``grid`` is given).
+# -- the registry ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Metric:
+    """One column of every table: ``name`` (dict key, CSV field, database column suffix),
+    ``function`` of ``(path (N, 2), grid or None)``, ``label`` and ``unit`` (the heading is
+    ``label (unit)``), ``short`` (a terminal table's heading), ``sql_type`` in OMPL's log
+    (REAL or INTEGER), ``digits`` shown in tables, and whether it needs the grid."""
 
-    Keys: ``length``, ``nodes``, ``key_waypoints``, ``inflection_points``,
-    ``curvature_sign_changes``, ``total_turning_deg``, ``max_turning_deg``,
-    ``max_curvature``, ``smoothness``, ``min_clearance``.
+    name: str
+    function: Callable[[np.ndarray, GridMap | None], float]
+    label: str
+    unit: str
+    short: str
+    sql_type: str
+    digits: int
+    needs_grid: bool = False
+
+    @property
+    def heading(self) -> str:
+        return f"{self.label} ({self.unit})" if self.unit else self.label
+
+    def format(self, value) -> str:
+        """``value`` as a table shows it ("-" when missing or NaN)."""
+        if value is None or (isinstance(value, float) and math.isnan(value)):
+            return "-"
+        return f"{value:.{self.digits}f}"
+
+
+def _count(fn: Callable) -> Callable[[np.ndarray, GridMap | None], int]:
+    return lambda path, grid: int(fn(path))
+
+
+def _of_path(fn: Callable) -> Callable[[np.ndarray, GridMap | None], float]:
+    return lambda path, grid: float(fn(path))
+
+
+#: Every path metric, in table order (see the module docstring for the definitions).
+METRICS: tuple[Metric, ...] = (
+    Metric("length", _of_path(path_length), "length", "cells", "length", "REAL", 2),
+    Metric("nodes", lambda path, grid: len(path), "nodes", "", "nodes", "INTEGER", 0),
+    Metric("key_waypoints", lambda path, grid: len(key_waypoints(path)), "key waypoints", "",
+           "key pts", "INTEGER", 0),
+    Metric("inflection_points", _count(inflection_points), "inflection points", "", "inflect",
+           "INTEGER", 0),
+    Metric("curvature_sign_changes", _count(curvature_sign_changes), "sign changes", "",
+           "sign chg", "INTEGER", 0),
+    Metric("total_turning", _of_path(total_turning), "total turning", "rad", "turn[rad]", "REAL",
+           2),
+    Metric("max_turning", _of_path(max_turning), "max turning", "rad", "max turn", "REAL", 2),
+    Metric("max_curvature", _of_path(max_curvature), "max curvature", "1/cell", "max curv",
+           "REAL", 2),
+    Metric("min_clearance", lambda path, grid: min_clearance(path, grid), "min clearance",
+           "cells", "clearance", "REAL", 2, needs_grid=True),
+    Metric("smoothness", _of_path(smoothness), "smoothness", "rad/cell", "smooth", "REAL", 3),
+)
+_BY_NAME = {m.name: m for m in METRICS}
+
+
+def metric(name: str) -> Metric:
+    """The registered metric called ``name`` (``KeyError`` listing the names otherwise)."""
+    try:
+        return _BY_NAME[name]
+    except KeyError:
+        raise KeyError(f"no metric {name!r}; metrics: {', '.join(_BY_NAME)}") from None
+
+
+def path_metrics(path, grid: GridMap | None = None) -> dict[str, float]:
+    """Every metric of :data:`METRICS` of ``path`` ``(N, 2)`` (map coordinates) in one dict,
+    keyed by name; ``min_clearance`` only when ``grid`` is given (NaN for an empty path).
+
+    Examples
+    --------
+    >>> m = path_metrics([[0, 0], [1, 0], [1, 1]])
+    >>> m["length"], m["inflection_points"], round(m["total_turning"], 4)
+    (2.0, 1, 1.5708)
     """
     raw = np.asarray(path, dtype=float)
-    out: dict[str, float] = {
-        "length": path_length(raw),
-        "nodes": int(len(raw)),
-        "key_waypoints": int(len(key_waypoints(raw))),
-        "inflection_points": inflection_points(raw),
-        "curvature_sign_changes": curvature_sign_changes(raw),
-        "total_turning_deg": math.degrees(total_turning(raw)),
-        "max_turning_deg": math.degrees(max_turning(raw)),
-        "max_curvature": max_curvature(raw),
-        "smoothness": smoothness(raw),
-    }
-    if grid is not None:
-        out["min_clearance"] = min_clearance(raw, grid) if len(raw) else math.nan
+    _points(raw)  # validates
+    out: dict[str, float] = {}
+    for m in METRICS:
+        if m.needs_grid:
+            if grid is None:
+                continue
+            out[m.name] = m.function(raw, grid) if len(raw) else math.nan
+        else:
+            out[m.name] = m.function(raw, grid)
     return out

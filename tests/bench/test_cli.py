@@ -3,7 +3,7 @@
 import subprocess
 import sys
 
-from .conftest import PLANNERS, REPO
+from tests.bench.conftest import PLANNERS, REPO
 
 
 def bench(*args, cwd):

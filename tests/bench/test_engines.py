@@ -5,8 +5,7 @@ import os
 from improved_astar.bench.configs import PlannerConfig, load_pipelines
 from improved_astar.bench.engines import ProcessEngine
 from improved_astar.bench.jobs import Job, make_jobs
-
-from .conftest import PLANNERS
+from tests.bench.conftest import PLANNERS
 
 FATAL_SEED = 4
 

@@ -87,7 +87,7 @@ def test_random_problem_has_corner_start_and_goal():
 
 @pytest.mark.skipif(not MOVINGAI.is_dir(), reason="shared MovingAI data not present")
 def test_movingai_scenario_problem():
-    from improved_astar.scenarios import load_scenarios
+    from improved_astar.maps import load_scenarios
 
     p = load_problem("movingai:arena:7", data_dir=MOVINGAI)
     scen = load_scenarios(MOVINGAI / "arena.map.scen")[7]
@@ -118,9 +118,8 @@ def test_map_file_problem_checks_start_and_goal(tmp_path):
 
 
 def test_paper_maps_come_from_the_shipped_scenario_file():
-    from improved_astar.scenarios import load_scenarios
-
-    from .conftest import REPO
+    from improved_astar.maps import load_scenarios
+    from tests.conftest import REPO
 
     specs = expand_specs(["paper"])
     scen = load_scenarios(REPO / "examples" / "maps" / "paper.scen")

@@ -6,9 +6,8 @@ import pytest
 from improved_astar.bench.engines import InProcessEngine
 from improved_astar.bench.problems import load_problem
 from improved_astar.bench.reproduce import PAPER_TABLE1, PAPER_TABLE2, reproduce
-from improved_astar.search import plan
-
-from .conftest import PLANNERS
+from improved_astar.search.plan import plan
+from tests.bench.conftest import PLANNERS
 
 
 @pytest.fixture(scope="module")

@@ -8,10 +8,9 @@ from improved_astar.bench.jobs import Job, make_jobs
 from improved_astar.bench.ompl_log import build_database, read_table
 from improved_astar.bench.problems import load_problem
 from improved_astar.bench.runner import run_job
-from improved_astar.distance import DistanceField
-from improved_astar.search import plan
-
-from .conftest import PLANNERS
+from improved_astar.search.plan import plan
+from improved_astar.smoothing.distance import DistanceField
+from tests.bench.conftest import PLANNERS
 
 PROBLEM = "random:14x14:0.25:3"
 

@@ -13,11 +13,10 @@ from improved_astar.bench.engines import InProcessEngine, ProcessEngine
 from improved_astar.bench.jobs import make_jobs
 from improved_astar.bench.ompl_log import read_table
 from improved_astar.bench.problems import load_problem
-from improved_astar.bench.runner import METRICS
 from improved_astar.bench.sweep import load_records, run_sweep
-from improved_astar.search import plan
-
-from .conftest import PLANNERS
+from improved_astar.metrics import METRICS
+from improved_astar.search.plan import plan
+from tests.bench.conftest import PLANNERS
 
 PROBLEMS = ["random:12x12:0.25:1", "random:12x12:0.25:2"]
 PIPES = ["none", "reduceVertices"]
@@ -64,7 +63,7 @@ def test_database_loads_with_ompl_tools_and_has_our_properties(swept, tmp_path):
     for run in runs:
         assert run["solved"] == 1
         for pipe in PIPES:
-            for m in (*METRICS, "time", "valid", "exact_free"):
+            for m in (*(m.name for m in METRICS), "time", "valid", "exact_free"):
                 assert run[f"{pipe}_{m}"] is not None, (pipe, m)
     # Planner Arena's views exist
     assert read_table(db, "SELECT * FROM bestPlannerConfigs")
@@ -96,7 +95,7 @@ def test_csv_agrees_with_the_database(swept):
     for row in rows:
         run = by_run[(row["problem"], f"geometric_{row['planner']}", int(row["seed"]))]
         key = row["pipeline"]
-        for m in METRICS:
+        for m in (m.name for m in METRICS):
             assert float(row[m]) == pytest.approx(run[f"{key}_{m}"], rel=1e-12, abs=1e-12), m
         assert int(row["valid"]) == run[f"{key}_valid"]
         assert float(row["plan_time"]) == pytest.approx(run["time"], rel=1e-9)
@@ -172,7 +171,8 @@ def test_failing_runs_are_recorded_and_the_sweep_goes_on(tmp_path):
     good = load_planners(PLANNERS, ["astar"])
     crash = [PlannerConfig("bad_k", "grid", {"method": "improved", "k": -1.0})]
     jobs = (make_jobs(["random:10x10:0.2:1"], good + crash, pipes, time_limit=0.1)
-            + make_jobs(["movingai:no-such-map:0"], good, pipes, time_limit=0.1))
+            + make_jobs(["movingai:no-such-map:0"], good, pipes, time_limit=0.1,
+                        data_dir=str(tmp_path)))
     result = run_sweep(jobs, tmp_path, InProcessEngine(), progress=False)
     assert (result.ran, result.failed) == (3, 1)
     runs = read_table(result.database, "SELECT plannerConfigs.name AS planner, status FROM runs "

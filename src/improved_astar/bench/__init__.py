@@ -6,7 +6,7 @@ data) -> an engine (worker processes or Dask) runs each job through ``ompl.tools
 -> CSV, markdown summary, figures.
 
 Modules: :mod:`.configs` (TOML files), :mod:`.problems` (maps and start/goal), :mod:`.jobs`,
-:mod:`.grid_planner` (grid searches as an OMPL planner), :mod:`.runner` (one job),
+:mod:`.runner` (one job; the grid searches run as :mod:`improved_astar.ompl.grid_planner`),
 :mod:`.ompl_log` (log splicing and the database), :mod:`.engines`, :mod:`.sweep`
 (resume, progress, outputs), :mod:`.report`, :mod:`.cli`.
 """

@@ -31,7 +31,8 @@ def add_bench_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument("--pipelines", nargs="+", metavar="NAME", default=["none"],
                    help="smoothing pipelines (files in planners/pipelines/; default: none)")
     p.add_argument("--config-dir", type=Path, default=None,
-                   help="directory of planner files (default: ./planners or the checkout's)")
+                   help="directory of planner files (default: ./planners if it exists, else "
+                        "the packaged ones)")
     p.add_argument("--runs", type=int, default=1, help="runs per planner and problem")
     p.add_argument("--time-limit", type=float, default=1.0, help="seconds per run")
     p.add_argument("--seed", type=int, default=1, help="OMPL seed of the first run (>= 1)")
@@ -44,9 +45,9 @@ def add_bench_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument("--dask", metavar="ADDRESS", default=None,
                    help="run on a Dask cluster, e.g. tcp://host:8786")
     p.add_argument("--data-dir", type=Path, default=None,
-                   help="MovingAI maps and scenarios (default: shared/data/movingai)")
+                   help="MovingAI maps and scenarios (default: $IMPROVED_ASTAR_MOVINGAI)")
     p.add_argument("--paper-dir", type=Path, default=None,
-                   help="paper maps (default: examples/maps)")
+                   help="paper maps (default: the packaged ones, as examples/maps)")
     p.add_argument("--retry-failed", action="store_true", help="run failed jobs again")
     p.add_argument("--no-figures", action="store_true", help="skip the matplotlib figures")
     p.add_argument("--max-path-figures", type=int, default=12,
@@ -71,10 +72,11 @@ def _list(config_dir) -> int:
 
 def run_bench(args: argparse.Namespace) -> int:
     """Run the sweep the arguments describe; returns the process exit code."""
-    from .configs import ConfigError, load_pipelines, load_planners
+    from ..errors import ImprovedAStarError
+    from .configs import load_pipelines, load_planners
     from .engines import make_engine
     from .jobs import make_jobs
-    from .problems import ProblemError, expand_specs
+    from .problems import expand_specs
     from .runner import parse_robot
     from .sweep import run_sweep
 
@@ -92,7 +94,7 @@ def run_bench(args: argparse.Namespace) -> int:
                          time_limit=args.time_limit, seed=args.seed, robot=args.robot,
                          data_dir=None if args.data_dir is None else str(args.data_dir),
                          paper_dir=None if args.paper_dir is None else str(args.paper_dir))
-    except (ConfigError, ProblemError, ValueError) as exc:
+    except ImprovedAStarError as exc:
         print(f"bench: {exc}", file=sys.stderr)
         return 2
     engine = make_engine(args.workers, args.dask)

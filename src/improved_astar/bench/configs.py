@@ -1,23 +1,35 @@
 """Planner and pipeline configurations: one small TOML file each, the single place a
 configuration gets its name.
 
-Layout (``planners/`` at the repository root by default)::
+Layout (``./planners`` when it exists, else the copy shipped in the package,
+``improved_astar/data/planners``, which a test keeps identical to the repository's
+``planners/``)::
 
-    planners/<name>.toml             a planner configuration
+    planners/<name>.toml             a planner configuration (or a sweep of them)
     planners/pipelines/<name>.toml   a smoothing pipeline
 
 A planner file::
 
     description = "Improved A*, k = 2, exact lattice mode"
     type = "grid"              # grid: improved_astar.search.plan on the occupancy grid
-                               # lattice: improved_astar.planner.ImprovedAStar (SE2 lattice)
+                               # lattice: improved_astar.ompl.ImprovedAStar (SE2 lattice)
                                # ompl: an ompl.geometric planner, by class name
     [params]                   # keyword arguments of plan() / ImprovedAStar, or OMPL
     method = "improved"        # parameters by their OMPL names (range -> setRange)
     k = 2.0
     mode = "exact"
 
-(``type = "ompl"`` also needs ``planner = "RRTstar"``.) A pipeline file::
+(``type = "ompl"`` also needs ``planner = "RRTstar"``.) The file stem is the configuration's
+name. A sweep is one file with a ``[matrix]`` of parameter lists and a ``name`` template: one
+configuration per combination, each list's value added to ``params`` and filled into
+``name`` and ``description`` (numbers as ``{:g}``)::
+
+    name = "improved_k{k}_{mode}"
+    [matrix]
+    k = [0.0, 1.0, 2.0]
+    mode = ["exact", "paper"]
+
+A pipeline file::
 
     description = "reduceVertices, then the RK4 smoother"
     stages = ["reduceVertices", "rk4"]
@@ -30,11 +42,15 @@ from __future__ import annotations
 
 import difflib
 import inspect
+import itertools
 import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+from ..data import planners_dir
+from ..errors import ImprovedAStarError
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -49,16 +65,17 @@ __all__ = [
     "load_pipeline",
     "load_pipelines",
     "load_planner",
+    "load_planner_file",
     "load_planners",
 ]
 
 PLANNER_TYPES = ("grid", "lattice", "ompl")
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.+-]*$")
-_PLANNER_KEYS = ("description", "type", "planner", "params")
+_PLANNER_KEYS = ("description", "type", "planner", "params", "name", "matrix")
 _PIPELINE_KEYS = ("description", "stages")
 
 
-class ConfigError(ValueError):
+class ConfigError(ImprovedAStarError, ValueError):
     """A bad configuration file; the message names the file and the key."""
 
     def __init__(self, path: str | Path, key: str | None, message: str):
@@ -118,11 +135,11 @@ class PipelineConfig:
 
 
 def default_config_dir() -> Path:
-    """``./planners`` when it exists, else the ``planners/`` of the source checkout."""
+    """``./planners`` when it exists (the user's own, editable), else the packaged ones."""
     here = Path.cwd() / "planners"
     if here.is_dir():
         return here
-    return Path(__file__).resolve().parents[3] / "planners"
+    return planners_dir()
 
 
 # -- loading -------------------------------------------------------------------------------
@@ -154,11 +171,12 @@ def _check_name(path: Path) -> str:
     return name
 
 
-def load_planner(path: str | Path) -> PlannerConfig:
-    """Read and validate one planner file; the file stem is the configuration's name."""
+def load_planner_file(path: str | Path) -> list[PlannerConfig]:
+    """Read and validate one planner file: its configuration, or every configuration of its
+    ``[matrix]`` sweep, in the matrix's order."""
     p = Path(path)
     data = _read_toml(p)
-    name = _check_name(p)
+    stem = _check_name(p)
     for key in data:
         if key not in _PLANNER_KEYS:
             raise _unknown(p, key, _PLANNER_KEYS)
@@ -174,17 +192,77 @@ def load_planner(path: str | Path) -> PlannerConfig:
     if not isinstance(description, str):
         raise ConfigError(p, "description", "must be a string")
     planner = data.get("planner", "")
-    if ptype == "ompl":
-        if not planner:
-            raise ConfigError(p, "planner", "missing: the ompl.geometric class name, e.g. RRTstar")
-        _validate_ompl(p, planner, params)
-    elif "planner" in data:
+    if ptype != "ompl" and "planner" in data:
         raise ConfigError(p, "planner", f"only used with type = \"ompl\" (this is {ptype!r})")
-    elif ptype == "grid":
-        _validate_grid(p, params)
-    else:
-        _validate_lattice(p, params)
-    return PlannerConfig(name, ptype, dict(params), planner, description, str(p))
+    if ptype == "ompl" and not planner:
+        raise ConfigError(p, "planner", "missing: the ompl.geometric class name, e.g. RRTstar")
+    out = []
+    for name, values in _variants(p, stem, data):
+        merged = {**params, **values}
+        try:
+            text = description.format(**{k: _show(v) for k, v in values.items()})
+        except (KeyError, IndexError, ValueError) as exc:
+            raise ConfigError(p, "description", f"bad placeholder ({exc})") from None
+        if ptype == "ompl":
+            _validate_ompl(p, planner, merged)
+        elif ptype == "grid":
+            _validate_grid(p, merged)
+        else:
+            _validate_lattice(p, merged)
+        out.append(PlannerConfig(name, ptype, merged, planner, text, str(p)))
+    return out
+
+
+def load_planner(path: str | Path) -> PlannerConfig:
+    """Read and validate a planner file of one configuration (a sweep: ``ConfigError``)."""
+    configs = load_planner_file(path)
+    if len(configs) != 1:
+        raise ConfigError(path, "matrix", f"a sweep of {len(configs)} configurations; use "
+                                          "load_planner_file()")
+    return configs[0]
+
+
+def _show(value) -> str:
+    """A matrix value as it appears in names: numbers as ``{:g}``, anything else as str."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return f"{value:g}"
+    return str(value)
+
+
+def _variants(path: Path, stem: str, data: dict[str, Any]) -> list[tuple[str, dict]]:
+    """``(name, matrix values)`` of each configuration a file describes."""
+    matrix = data.get("matrix")
+    template = data.get("name")
+    if matrix is None:
+        if template is not None:
+            raise ConfigError(path, "name", "only used with a [matrix] (the file stem is the "
+                                            "name)")
+        return [(stem, {})]
+    if not isinstance(matrix, dict) or not matrix or not all(
+            isinstance(v, list) and v for v in matrix.values()):
+        raise ConfigError(path, "matrix", "must be a table of non-empty lists of values")
+    if not isinstance(template, str):
+        raise ConfigError(path, "name", "missing: a template naming each configuration, e.g. "
+                                        "\"improved_k{k}\"")
+    missing = [k for k in matrix if "{" + k + "}" not in template]
+    if missing:
+        raise ConfigError(path, "name", f"the template must use every matrix key; missing "
+                                        f"{', '.join(missing)}")
+    out, seen = [], set()
+    for combo in itertools.product(*matrix.values()):
+        values = dict(zip(matrix, combo, strict=True))
+        try:
+            name = template.format(**{k: _show(v) for k, v in values.items()})
+        except (KeyError, IndexError, ValueError) as exc:
+            raise ConfigError(path, "name", f"bad placeholder ({exc})") from None
+        if not _NAME.match(name):
+            raise ConfigError(path, "name", f"'{name}' is not a valid configuration name "
+                                            "(letters, digits, _ . + -)")
+        if name in seen:
+            raise ConfigError(path, "name", f"two configurations named '{name}'")
+        seen.add(name)
+        out.append((name, values))
+    return out
 
 
 def load_pipeline(path: str | Path) -> PipelineConfig:
@@ -200,7 +278,7 @@ def load_pipeline(path: str | Path) -> PipelineConfig:
     stages = data["stages"]
     if not isinstance(stages, list) or not all(isinstance(s, str) for s in stages):
         raise ConfigError(p, "stages", "must be a list of stage names")
-    from ..smoothing import STAGES as known  # the stages simplify_path runs
+    from ..ompl.pipelines import STAGES as known  # the stages simplify_path runs
     for i, stage in enumerate(stages):
         if stage not in known:
             raise _unknown(p, f"stages[{i}]", known, what=f"stage '{stage}'", value=stage)
@@ -211,54 +289,67 @@ def load_pipeline(path: str | Path) -> PipelineConfig:
 
 
 def _load_dir(directory: Path, names, loader, what: str):
+    """Configurations of ``directory``'s files by name (``loader`` reads a file into a list),
+    all of them in file order when ``names`` is None."""
     directory = Path(directory)
-    files = {f.stem: f for f in sorted(directory.glob("*.toml"))}
+    if not directory.is_dir():
+        raise ConfigError(directory, None, f"no such directory of {what}s")
+    found: dict[str, Any] = {}
+    for f in sorted(directory.glob("*.toml")):
+        for cfg in loader(f):
+            if cfg.name in found:
+                raise ConfigError(f, None, f"{what} '{cfg.name}' is also defined in "
+                                           f"{found[cfg.name].source}")
+            found[cfg.name] = cfg
     if names is None:
-        return [loader(f) for f in files.values()]
+        return list(found.values())
     out = []
     for n in names:
-        if n not in files:
-            close = difflib.get_close_matches(n, list(files), n=1)
+        if n not in found:
+            close = difflib.get_close_matches(n, list(found), n=1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
             raise ConfigError(directory / f"{n}.toml", None, f"no {what} named '{n}'{hint}")
-        out.append(loader(files[n]))
+        out.append(found[n])
     return out
 
 
 def load_planners(directory: str | Path | None = None, names=None) -> list[PlannerConfig]:
     """Load the named planner configurations (all of them when ``names`` is None)."""
     d = Path(directory) if directory is not None else default_config_dir()
-    return _load_dir(d, names, load_planner, "planner configuration")
+    return _load_dir(d, names, load_planner_file, "planner configuration")
 
 
 def load_pipelines(directory: str | Path | None = None, names=None) -> list[PipelineConfig]:
     """Load the named pipelines from ``<directory>/pipelines`` (all when ``names`` is None)."""
     d = Path(directory) if directory is not None else default_config_dir()
-    return _load_dir(d / "pipelines", names, load_pipeline, "pipeline")
+    return _load_dir(d / "pipelines", names, lambda f: [load_pipeline(f)], "pipeline")
 
 
 # -- validation against the code the configuration will call -------------------------------
 def _validate_grid(path: Path, params: dict[str, Any]) -> None:
-    from ..maps import GridMap
-    from ..search import plan
+    from dataclasses import fields
 
-    known = [n for n, prm in inspect.signature(plan).parameters.items()
-             if prm.kind is inspect.Parameter.KEYWORD_ONLY]
+    from ..errors import ParameterError
+    from ..search.options import SearchOptions
+
+    known = [f.name for f in fields(SearchOptions)]
     for key in params:
         if key not in known:
             raise _unknown(path, f"params.{key}", known, what="parameter")
-    # try each value alone on a tiny free grid, so a bad value is pinned to its key
-    tiny = GridMap(__import__("numpy").zeros((3, 3), bool))
     for key, value in params.items():
         try:
-            plan(tiny, (0, 0), (2, 2), **{key: value})
-        except (ValueError, TypeError) as exc:
+            SearchOptions.check(key, value)
+        except ParameterError as exc:
             raise ConfigError(path, f"params.{key}", f"bad value {value!r}: {exc}") from None
+    try:
+        SearchOptions(**params)
+    except ParameterError as exc:  # a combination that does not go together
+        raise ConfigError(path, "params", str(exc)) from None
 
 
 def _validate_lattice(path: Path, params: dict[str, Any]) -> None:
     try:
-        from ..planner import ImprovedAStar
+        from ..ompl.planner import ImprovedAStar
     except ImportError as exc:  # pragma: no cover - planner.py is another module's job
         raise ConfigError(path, "type", f"lattice planner unavailable ({exc})") from None
     sig = inspect.signature(ImprovedAStar)

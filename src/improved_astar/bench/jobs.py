@@ -15,6 +15,7 @@ import json
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..errors import ParameterError
 from .configs import PipelineConfig, PlannerConfig
 
 __all__ = ["Job", "make_jobs"]
@@ -74,15 +75,15 @@ def make_jobs(problems: list[str], planners: list[PlannerConfig],
     """Problems x planners x runs, in that order (the order of the database). Run ``r`` uses
     OMPL seed ``seed + r`` (OMPL rejects 0). Every job applies all ``pipelines``."""
     if runs < 1:
-        raise ValueError(f"runs must be >= 1, got {runs}")
+        raise ParameterError(f"runs must be >= 1, got {runs}")
     if not time_limit > 0:
-        raise ValueError(f"time limit must be > 0 s, got {time_limit}")
+        raise ParameterError(f"time limit must be > 0 s, got {time_limit}")
     if seed < 1:
-        raise ValueError(f"seed must be >= 1 (OMPL rejects 0), got {seed}")
+        raise ParameterError(f"seed must be >= 1 (OMPL rejects 0), got {seed}")
     if not planners:
-        raise ValueError("no planner configurations given")
+        raise ParameterError("no planner configurations given")
     if not problems:
-        raise ValueError("no problems given")
+        raise ParameterError("no problems given")
     pipes = tuple(p.to_dict() for p in pipelines)
     return [Job(prob, pl.to_dict(), pipes, seed + r, float(time_limit), robot, data_dir,
                 paper_dir)

@@ -2,10 +2,12 @@
 
 Spec strings (what jobs carry; :func:`expand_specs` turns ranges into single specs):
 
-* ``paper:<name>``: a shipped paper map ``examples/maps/<name>.yaml`` with the start/goal of
-  its line in ``examples/maps/paper.scen``; ``paper`` alone = every map listed there.
+* ``paper:<name>``: a paper map shipped with the package (``improved_astar/data/maps``, the
+  same files as the repository's ``examples/maps``), ``<name>.yaml`` with the start/goal of
+  its line in ``paper.scen``; ``paper`` alone = every map listed there.
 * ``movingai:<map>:<i>``: scenario ``i`` (0-based line of the ``.scen`` file) on MovingAI map
-  ``<map>`` (a file stem in the data directory, e.g. ``arena``); ``<i>`` may be a range ``0-9``.
+  ``<map>`` (a file stem in the data directory, e.g. ``arena``; the directory is ``data_dir``,
+  else ``$IMPROVED_ASTAR_MOVINGAI``); ``<i>`` may be a range ``0-9``.
 * ``random:<W>x<H>:<density>:<seed>``: a generated map, ``density`` the obstacle fraction in
   [0, 1), start cell ``(0, 0)``, goal ``(W-1, H-1)``; ``<seed>`` may be a range ``0-499``.
 * ``map:<path>:<sx>,<sy>:<gx>,<gy>``: any map file :func:`improved_astar.maps.load_map` reads.
@@ -17,6 +19,7 @@ which is exactly reachability under the no-corner-cutting rule), and loaded maps
 from __future__ import annotations
 
 import functools
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,8 +27,9 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
-from ..maps import GridMap, load_map
-from ..scenarios import load_scenarios
+from ..data import paper_maps_dir
+from ..errors import ImprovedAStarError
+from ..maps import GridMap, load_map, load_scenarios
 
 __all__ = ["Problem", "ProblemError", "expand_specs", "load_problem", "random_map",
            "default_data_dir", "default_paper_dir"]
@@ -33,7 +37,7 @@ __all__ = ["Problem", "ProblemError", "expand_specs", "load_problem", "random_ma
 _MAX_DRAWS = 1000
 
 
-class ProblemError(ValueError):
+class ProblemError(ImprovedAStarError, ValueError):
     """A problem spec that cannot be resolved; the message names the spec."""
 
 
@@ -55,19 +59,23 @@ class Problem:
         return self.spec
 
 
-def default_data_dir() -> Path:
-    """``$IMPROVED_ASTAR_MOVINGAI`` or ``shared/data/movingai`` beside the checkout."""
-    import os
+#: The environment variable naming the MovingAI directory when no ``data_dir`` is given.
+MOVINGAI_ENV = "IMPROVED_ASTAR_MOVINGAI"
 
-    env = os.environ.get("IMPROVED_ASTAR_MOVINGAI")
-    if env:
-        return Path(env)
-    return Path(__file__).resolve().parents[4] / "shared" / "data" / "movingai"
+
+def default_data_dir() -> Path:
+    """``$IMPROVED_ASTAR_MOVINGAI``; :class:`ProblemError` when it is not set (MovingAI's maps
+    are not shipped: pass ``--data-dir``)."""
+    env = os.environ.get(MOVINGAI_ENV)
+    if not env:
+        raise ProblemError(f"movingai: no MovingAI directory given: pass --data-dir DIR (or "
+                           f"data_dir=) or set {MOVINGAI_ENV}")
+    return Path(env)
 
 
 def default_paper_dir() -> Path:
-    """``examples/maps`` of the source checkout."""
-    return Path(__file__).resolve().parents[3] / "examples" / "maps"
+    """The paper maps shipped with the package."""
+    return paper_maps_dir()
 
 
 # -- generated maps ------------------------------------------------------------------------

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from .runner import METRICS
+from ..metrics import METRICS, metric
 
 __all__ = ["add_error_table", "csv_rows", "mean_ci", "median_ci", "write_csv",
            "write_figures", "write_summary"]
@@ -28,15 +28,11 @@ _STATUS = ("unknown", "invalid start", "invalid goal", "unrecognized goal type",
            "approximate solution", "exact solution", "crash", "abort", "infeasible")
 CSV_FIELDS = ["job_id", "problem", "family", "planner", "planner_type", "seed", "pipeline",
               "status", "solved", "plan_time", "ompl_length", "pipeline_time", "valid",
-              "exact_free", *METRICS, "error"]
-# the summary's columns: (CSV field, heading, scale)
-SUMMARY_COLUMNS = [("plan_time", "plan time ms", 1e3), ("pipeline_time", "smoothing ms", 1e3),
-                   ("length", "length", 1), ("nodes", "nodes", 1),
-                   ("key_waypoints", "key waypoints", 1),
-                   ("inflection_points", "inflection pts", 1),
-                   ("total_turning", "total turning rad", 1),
-                   ("max_curvature", "max curvature", 1), ("min_clearance", "min clearance", 1),
-                   ("smoothness", "smoothness", 1)]
+              "exact_free", *(m.name for m in METRICS), "error"]
+#: The run's times beside the path metrics: (CSV field, heading, scale to milliseconds).
+TIME_COLUMNS = [("plan_time", "plan time (ms)", 1e3), ("pipeline_time", "smoothing (ms)", 1e3)]
+#: The summary's columns: (CSV field, heading, scale): the times, then every path metric.
+SUMMARY_COLUMNS = TIME_COLUMNS + [(m.name, m.heading, 1) for m in METRICS]
 
 
 def ompl_status(record: dict[str, Any]) -> str:
@@ -74,7 +70,7 @@ def csv_rows(records: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
                        valid=None if not res else int(bool(res.get("valid"))),
                        exact_free=None if not res else int(bool(res.get("exact_free"))),
                        error=res.get("error") or rec.get("error"))
-            row.update({m: res.get(m) for m in METRICS})
+            row.update({m.name: res.get(m.name) for m in METRICS})
             rows.append(row)
     return rows
 
@@ -257,11 +253,8 @@ def _path_figure(problem, recs: list[dict[str, Any]], pipelines: list[str], path
 def _box_figure(family: str, groups, path: Path) -> Path:
     from matplotlib.figure import Figure
 
-    metrics = [("plan_time", "plan time (ms)", 1e3), ("length", "length (cells)", 1),
-               ("inflection_points", "inflection points", 1),
-               ("total_turning", "total turning (rad)", 1),
-               ("max_curvature", "max curvature (1/cell)", 1),
-               ("min_clearance", "min clearance (cells)", 1)]
+    metrics = [TIME_COLUMNS[0]] + [(m.name, m.heading, 1) for m in map(metric, (
+        "length", "inflection_points", "total_turning", "max_curvature", "min_clearance"))]
     labels = [f"{p}\n{q}" for p, q in groups]
     fig = Figure(figsize=(max(8.0, 0.55 * len(labels) * 2), 9))
     for i, (field, title, scale) in enumerate(metrics):
@@ -293,8 +286,8 @@ def _k_sweep_figure(family: str, rows: list[dict[str, Any]], params: dict[str, d
     lines = {key: ks for key, ks in lines.items() if len(ks) >= 2}
     if not lines:
         return None
-    metrics = [("length", "path length (cells)", 1), ("inflection_points", "inflection points", 1),
-               ("plan_time", "search time (ms)", 1e3)]
+    metrics = [(m.name, m.heading, 1) for m in map(metric, ("length", "inflection_points"))]
+    metrics.append(TIME_COLUMNS[0])
     fig = Figure(figsize=(13, 3.8))
     for i, (field, title, scale) in enumerate(metrics):
         ax = fig.add_subplot(1, 3, i + 1)

@@ -32,6 +32,9 @@ from typing import Any
 
 import numpy as np
 
+from ..metrics import metric
+from .report import TIME_COLUMNS, mean_ci
+
 __all__ = ["PAPER_TABLE1", "PAPER_TABLE2", "reproduce"]
 
 KS = (0, 0.1, 1, 2, 5, 10)
@@ -105,8 +108,6 @@ def _f(v, digits=2) -> str:
 
 
 def _mci(vals, digits=2, scale=1.0) -> str:
-    from .report import mean_ci
-
     m, lo, hi = mean_ci([v * scale for v in vals if v is not None])
     if not math.isfinite(m):
         return "-"
@@ -203,13 +204,11 @@ def _paired(rows, base, other, field):
     return out
 
 
-_RANDOM_COLS = [("length", "length", 2, 1), ("nodes", "nodes", 1, 1),
-                ("key_waypoints", "key waypoints", 1, 1),
-                ("inflection_points", "inflections", 1, 1),
-                ("total_turning", "total turning rad", 2, 1),
-                ("max_curvature", "max curvature", 2, 1),
-                ("min_clearance", "min clearance", 2, 1),
-                ("plan_time", "plan ms", 3, 1e3), ("pipeline_time", "smoothing ms", 1, 1e3)]
+# (field, heading, digits, scale): path metrics from the registry (means of counts with one
+# decimal), then the times
+_RANDOM_COLS = [(m.name, m.heading, max(m.digits, 1), 1) for m in map(metric, (
+    "length", "nodes", "key_waypoints", "inflection_points", "total_turning", "max_curvature",
+    "min_clearance"))] + [(f, h, d, s) for (f, h, s), d in zip(TIME_COLUMNS, (3, 1), strict=True)]
 
 
 def _stat_table(rows, title: str, note: str) -> list[str]:
@@ -239,8 +238,6 @@ def _random(rows) -> tuple[list[str], list[str]]:
     lines.append("")
     lines.append("(A smoothed curve has no discrete turns: its waypoint counts are its sample "
                  "points, so they are compared only for raw paths.)")
-    from .report import mean_ci
-
     claims = []
     for d in DENSITIES:
         fam = f"random:20x20:{d:g}"

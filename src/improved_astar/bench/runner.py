@@ -11,6 +11,9 @@ The result record is plain JSON data::
     {"job_id", "problem", "family", "planner", "planner_type", "seed", "status", "error",
      "wall_time", "ompl": {OMPL run property: value string},
      "pipelines": {name: {"time", "valid", "exact_free", <metric>..., "path": [[x, y], ...]}},
+
+with one entry per metric of :data:`improved_astar.metrics.METRICS` (database column
+``<pipeline key>_<metric name>``).
      "log": OMPL log text with our properties}
 
 Paths are in map coordinates (cells), metrics in cells too (multiply by the map resolution
@@ -28,46 +31,16 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import ParameterError
+from ..metrics import METRICS, path_metrics
 from .configs import PipelineConfig, PlannerConfig, ompl_setter
 from .jobs import Job
 from .ompl_log import add_run_properties
 from .problems import Problem, load_problem
 
-__all__ = ["METRICS", "run_job", "run_properties", "make_planner"]
+__all__ = ["run_job", "run_properties", "make_planner"]
 
-#: Metrics recorded per pipeline: name -> (OMPL log type, function of (path (N,2) map
-#: coordinates, grid)). The column in the database is ``<pipeline key>_<name>``.
-METRICS: dict[str, str] = {
-    "length": "REAL",
-    "nodes": "INTEGER",
-    "key_waypoints": "INTEGER",
-    "inflection_points": "INTEGER",
-    "total_turning": "REAL",
-    "max_turning": "REAL",
-    "max_curvature": "REAL",
-    "min_clearance": "REAL",
-    "smoothness": "REAL",
-}
 MEMORY_LIMIT_MB = 4096.0
-
-
-def _metric_values(points: np.ndarray, grid) -> dict[str, float | int]:
-    from .. import metrics as m
-
-    def count(value) -> int:
-        return int(value) if np.ndim(value) == 0 else len(value)
-
-    return {
-        "length": float(m.path_length(points)),
-        "nodes": len(points),
-        "key_waypoints": count(m.key_waypoints(points)),
-        "inflection_points": count(m.inflection_points(points)),
-        "total_turning": float(m.total_turning(points)),
-        "max_turning": float(m.max_turning(points)),
-        "max_curvature": float(m.max_curvature(points)),
-        "min_clearance": float(m.min_clearance(points, grid)),
-        "smoothness": float(m.smoothness(points)),
-    }
 
 
 @contextmanager
@@ -85,15 +58,15 @@ def _ompl_log_level(level):
 def make_planner(cfg: PlannerConfig, si, grid, robot: str = "point"):
     """The planner object a configuration names, on space information ``si``."""
     if cfg.type == "grid":
-        from .grid_planner import GridSearchPlanner
+        from ..ompl.grid_planner import GridSearchPlanner
 
         if robot != "point":
-            raise ValueError(f"grid planner {cfg.name!r} plans for a point robot on the cells; "
+            raise ParameterError(f"grid planner {cfg.name!r} plans for a point robot on the cells; "
                              f"robot {robot!r} needs a lattice or OMPL planner")
 
         return GridSearchPlanner(si, grid, cfg.name, **cfg.params)
     if cfg.type == "lattice":
-        from ..planner import ImprovedAStar
+        from ..ompl.planner import ImprovedAStar
 
         planner = ImprovedAStar(si, **cfg.params)
         planner.setName(cfg.name)
@@ -106,7 +79,7 @@ def make_planner(cfg: PlannerConfig, si, grid, robot: str = "point"):
         for key, value in cfg.params.items():
             getattr(planner, ompl_setter(key))(value)
         return planner
-    raise ValueError(f"unknown planner type {cfg.type!r}")
+    raise ParameterError(f"unknown planner type {cfg.type!r}")
 
 
 def run_properties(pipelines: list[PipelineConfig]) -> list[tuple[str, str]]:
@@ -115,7 +88,7 @@ def run_properties(pipelines: list[PipelineConfig]) -> list[tuple[str, str]]:
     for p in pipelines:
         out += [(f"{p.key} time", "REAL"), (f"{p.key} valid", "BOOLEAN"),
                 (f"{p.key} exact free", "BOOLEAN")]
-        out += [(f"{p.key} {name}", t) for name, t in METRICS.items()]
+        out += [(f"{p.key} {m.name}", m.sql_type) for m in METRICS]
     return out
 
 
@@ -123,16 +96,16 @@ def _apply_pipeline(pipe: PipelineConfig, path, si, grid, world=None) -> dict[st
     """Run one pipeline on a copy of ``path``; metrics of the result (NaN on failure)."""
     import ompl.geometric as og
 
-    from ..distance import path_is_free
-    from ..ompl_support import path_to_array
+    from ..ompl.spaces import path_to_array
+    from ..smoothing.distance import path_is_free
 
     out: dict[str, Any] = {"time": None, "valid": False, "exact_free": False, "error": None}
-    out.update(dict.fromkeys(METRICS))
+    out.update(dict.fromkeys(m.name for m in METRICS))
     work = og.PathGeometric(path)
     t0 = time.perf_counter()
     try:
         if pipe.stages:
-            from ..smoothing import simplify_path
+            from ..ompl.pipelines import simplify_path
 
             # in place; the RK4 stage repels from the FCL world when there is one, else
             # from the grid's exact distance field
@@ -147,7 +120,7 @@ def _apply_pipeline(pipe: PipelineConfig, path, si, grid, world=None) -> dict[st
     out["valid"] = bool(work.check())
     out["exact_free"] = bool(path_is_free(points, grid))
     try:
-        out.update(_metric_values(points, grid))
+        out.update(path_metrics(points, grid))
     except Exception as exc:
         out["error"] = f"metrics: {type(exc).__name__}: {exc}"
     out["path"] = np.round(points, 6).tolist()
@@ -160,13 +133,13 @@ ROBOTS = "point | fcl-point | circle:<r> | rectangle:<length>:<width> (metres)"
 def parse_robot(robot: str):
     """Robot spec -> ``(footprint or None, space kind)``; ``"point"`` (None) is the fast
     cell-lookup checker on R2, every other spec an FCL footprint (``rectangle`` on SE2)."""
-    from ..collision import Footprint
+    from ..ompl.collision import Footprint
 
     kind, _, rest = robot.partition(":")
     try:
         nums = [float(v) for v in rest.split(":")] if rest else []
     except ValueError:
-        raise ValueError(f"robot {robot!r}: sizes must be numbers ({ROBOTS})") from None
+        raise ParameterError(f"robot {robot!r}: sizes must be numbers ({ROBOTS})") from None
     if kind == "point" and not nums:
         return None, "r2"
     if kind == "fcl-point" and not nums:
@@ -175,17 +148,18 @@ def parse_robot(robot: str):
         return Footprint.circle(nums[0]), "r2"
     if kind == "rectangle" and len(nums) == 2:
         return Footprint.rectangle(nums[0], nums[1]), "se2"
-    raise ValueError(f"unknown robot {robot!r} (expected {ROBOTS})")
+    raise ParameterError(f"unknown robot {robot!r} (expected {ROBOTS})")
 
 
 def _space_information(problem: Problem, robot: str):
     """``(si, FCL world or None)`` for the problem and robot."""
-    from ..ompl_support import make_space_information
+    from ..ompl.collision import CollisionWorld
+    from ..ompl.spaces import make_space_information
+    from ..ompl.validity import FCLValidityChecker
 
     footprint, kind = parse_robot(robot)
     if footprint is None:
         return make_space_information(problem.grid, kind=kind), None
-    from ..collision import CollisionWorld, FCLValidityChecker
 
     world = CollisionWorld.from_grid(problem.grid)
     return make_space_information(
@@ -197,7 +171,7 @@ def _benchmark(job: Job, problem: Problem, record: dict[str, Any]) -> None:
     import ompl.tools as ot
     import ompl.util as ou
 
-    from ..ompl_support import make_state
+    from ..ompl.spaces import make_state
 
     cfg = PlannerConfig.from_dict(job.planner)
     pipes = [PipelineConfig.from_dict(p) for p in job.pipelines]
@@ -239,7 +213,7 @@ def _benchmark(job: Job, problem: Problem, record: dict[str, Any]) -> None:
                 else:
                     empty = {"time": None, "valid": False, "exact_free": False,
                              "error": "no exact solution"}
-                    out[pipe.name] = {**empty, **dict.fromkeys(METRICS)}
+                    out[pipe.name] = {**empty, **dict.fromkeys(m.name for m in METRICS)}
             captured["pipelines"] = out
         except Exception:  # an exception must not escape into OMPL's benchmark loop
             captured["post_run_error"] = traceback.format_exc(limit=4)
@@ -274,7 +248,7 @@ def _benchmark(job: Job, problem: Problem, record: dict[str, Any]) -> None:
     for pipe in pipes:
         res = captured["pipelines"][pipe.name]
         values += [res["time"], res["valid"], res["exact_free"]]
-        values += [res[name] for name in METRICS]
+        values += [res[m.name] for m in METRICS]
     props = {name: (type_, v) for (name, type_), v in zip(run_properties(pipes), values,
                                                            strict=True)}
     record["log"] = add_run_properties(log, {f"geometric_{cfg.name}": [props]})
@@ -290,7 +264,7 @@ def warm_up() -> None:
     if _warmed:
         return
     from ..maps import GridMap
-    from ..search import plan
+    from ..search.plan import plan
 
     tiny = GridMap(np.zeros((4, 4), bool))
     for kw in ({"method": "astar"}, {"method": "theta*"},

@@ -1,0 +1,15 @@
+"""The compiled core (numba): every hot loop of the library, one module per concept.
+
+Nothing here is public: :mod:`improved_astar.search` and :mod:`improved_astar.smoothing` wrap
+these kernels in plain Python APIs and own validation; the kernels trust their inputs.
+
+* :mod:`.grid`: the padded, flattened grid layout every grid kernel shares, node states,
+  the 8 moves, heuristics, path traces;
+* :mod:`.heap`: the binary heaps of the open lists;
+* :mod:`.astar` (basic A*, jump point search), :mod:`.paper` (eq. 3-5 literally),
+  :mod:`.thetastar`, :mod:`.dijkstra` (landmark distance fields), :mod:`.lattice` (the
+  heading lattice and its backward distance search);
+* :mod:`.rk4`: the RK4 smoother's integration loop on a grid.
+
+What was measured and kept or dropped is in ``docs/PERFORMANCE.md``.
+"""

@@ -1,0 +1,428 @@
+"""A* over the heading lattice (cell x incoming heading): the improved A*'s exact mode and the
+OMPL planner's search, with its resumable backward distance search.
+
+Lattice states: ``s = cell * M + heading`` (M = 8 or 16, a power of two, so ``s >> shift`` and
+``s & (M - 1)`` decode it). ``g`` is cell-major: the M costs of a cell share one or two cache
+lines. One byte per state (``st``) packs the status (bits 0-1) and the parent code (bits 2-7):
+the previous heading p (the parent is state ``(cell - move[heading]) * M + p``),
+``FROM_START`` (the previous cell is a start without heading) or ``IS_START`` (the state is a
+start with a heading). A start without heading is no state of the array: it enters the open
+list as the id ``n_states + cell`` and is expanded with the turn row M (no turn cost).
+
+The arguments come in three named tuples, built by :mod:`improved_astar.search.lattice`:
+:class:`Moves` (the lattice's geometry and costs), :class:`World` (validity layers, goals and
+the backward search's target) and :class:`State` (every array the search mutates in place).
+The open list, the backward open list and the fast stack grow, so they travel separately and
+come back from every call.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from .grid import CLOSED, F_EPS, INF, OPEN, UNSEEN, octile
+from .heap import pop, push
+
+# lattice run status
+RUNNING, FOUND, FAILED = 0, 1, 2
+# parent codes (see the module docstring)
+FROM_START = 62
+IS_START = 63
+# State.counters, by name
+HEAP_SIZE = 0  # entries of the open list
+BACKWARD_HEAP_SIZE = 1  # entries of the backward search's open list
+EXPANSIONS = 2  # lattice states closed
+BACKWARD_EXPANSIONS = 3  # cells closed by the backward search
+GOAL_STATE = 4  # the goal state reached (-1: none yet)
+BEST_STATE = 5  # the closed state nearest the goal (octile), for approximate solutions
+STACK_SIZE = 6  # entries of the fast stack
+N_COUNTERS = 7
+
+
+class Moves(NamedTuple):
+    """The lattice's moves: ``offs`` (M,) flat offsets; ``dx``, ``dy`` (M,); ``length`` (M,);
+    ``sweep`` (M, 2) flat offsets of the cells a move crosses besides its ends, ``sweep_n``
+    (M,) how many; ``turn`` (M + 1, M) turn cost of heading a -> move j (row M: no heading);
+    ``turn_lb`` (M + 1, 2M) the turn lower bound per sector; ``dominance`` (M + 1, M + 1)
+    (:func:`dominance`); ``shift`` = log2(M)."""
+
+    offs: np.ndarray
+    dx: np.ndarray
+    dy: np.ndarray
+    length: np.ndarray
+    sweep: np.ndarray
+    sweep_n: np.ndarray
+    turn: np.ndarray
+    turn_lb: np.ndarray
+    dominance: np.ndarray
+    shift: int
+
+
+class World(NamedTuple):
+    """``layers`` (L, n) uint8 validity (L = 1, or M per-heading layers when
+    ``per_heading``); ``free_any`` (n,) free in some layer; ``wp`` the padded row width;
+    ``goal_mask`` (n,); ``goal_x``, ``goal_y`` the first goal (padded coordinates);
+    ``use_turn_lb``: add the turn lower bound (single goal only); ``target_x``, ``target_y``:
+    where the backward search aims (the first start)."""
+
+    layers: np.ndarray
+    free_any: np.ndarray
+    wp: int
+    per_heading: bool
+    goal_mask: np.ndarray
+    goal_x: int
+    goal_y: int
+    use_turn_lb: bool
+    target_x: int
+    target_y: int
+
+
+class State(NamedTuple):
+    """The search's mutable arrays: ``st`` (n * M,) status and parent byte; ``g`` (n * M,)
+    costs; ``vdone`` (n,) set when the start without heading at a cell is expanded;
+    ``bstate``, ``bg`` (n,) the backward search's status and distances; ``counters``
+    (:data:`N_COUNTERS`,) int64 by the names above; ``f_last`` (1,) the f last popped;
+    ``best_dist`` (1,) octile distance from the best state's cell to the goal."""
+
+    st: np.ndarray
+    g: np.ndarray
+    vdone: np.ndarray
+    bstate: np.ndarray
+    bg: np.ndarray
+    counters: np.ndarray
+    f_last: np.ndarray
+    best_dist: np.ndarray
+
+
+@njit(cache=True)
+def backward_distance(cell, world, moves, state, bheap, limit):
+    """Exact 2-D distance from ``cell`` to the nearest goal over ``free_any``.
+
+    A resumable backward A* from the goals toward the world's target (Silver's RRA*): it
+    expands only until ``cell`` is closed, so the lattice search pays for the distances it
+    asks for, and at most ``limit`` states (no limit if negative). Returns the distance (inf
+    when ``cell`` cannot reach a goal), the heap array and whether the distance is known
+    (False: ``limit`` was reached).
+    """
+    bstate, bg, counters = state.bstate, state.bg, state.counters
+    free_any, wp = world.free_any, world.wp
+    offs, sweep, sweep_n = moves.offs, moves.sweep, moves.sweep_n
+    tx, ty = world.target_x, world.target_y
+    if bstate[cell] == CLOSED:
+        return bg[cell], bheap, True
+    m_count = offs.shape[0]
+    bn = counters[BACKWARD_HEAP_SIZE]
+    spent = 0
+    while bn > 0:
+        if spent == limit:
+            counters[BACKWARD_HEAP_SIZE] = bn
+            return INF, bheap, False
+        spent += 1
+        v, key, tie, bn = pop(bheap, bn)
+        if bstate[v] == CLOSED or -tie != bg[v]:
+            continue
+        bstate[v] = CLOSED
+        counters[BACKWARD_EXPANSIONS] += 1
+        gv = bg[v]
+        vx = v % wp
+        vy = v // wp
+        for m in range(m_count):
+            # predecessor u reaches v by move m; edges are symmetric, so step back along m
+            u = v - offs[m]
+            if free_any[u] == 0 or bstate[u] == CLOSED:
+                continue
+            ok = True
+            for q in range(sweep_n[m]):
+                if free_any[u + sweep[m, q]] == 0:
+                    ok = False
+                    break
+            if not ok:
+                continue
+            ng = gv + moves.length[m]
+            if bstate[u] == UNSEEN or ng < bg[u]:
+                bg[u] = ng
+                bstate[u] = OPEN
+                h = octile(vx - moves.dx[m] - tx, vy - moves.dy[m] - ty)
+                bheap, bn = push(bheap, bn, ng + h, -ng, u)
+        if v == cell:
+            counters[BACKWARD_HEAP_SIZE] = bn
+            return gv, bheap, True
+    counters[BACKWARD_HEAP_SIZE] = bn
+    return INF, bheap, True
+
+
+@njit(cache=True)
+def turn_lower_bound(lb, a, dx, dy, mdx, mdy):
+    """Admissible turn cost to go: table lookup by the sector of displacement (dx, dy)."""
+    return _turn_lb(lb, a, dx, dy, mdx, mdy)
+
+
+@njit(cache=True, inline="always")
+def _turn_lb(lb, a, dx, dy, mdx, mdy):
+    if dx == 0 and dy == 0:
+        return 0.0
+    m_count = mdx.shape[0]
+    if m_count == 8:  # the sector straight from signs and |dx| vs |dy| (same as the loop)
+        ax = abs(dx)
+        ay = abs(dy)
+        if dy == 0:
+            s = 0 if dx > 0 else 8
+        elif dx == 0:
+            s = 4 if dy > 0 else 12
+        elif ax == ay:
+            s = (2 if dx > 0 else 6) if dy > 0 else (14 if dx > 0 else 10)
+        elif dy > 0:
+            s = (1 if ax > ay else 3) if dx > 0 else (5 if ay > ax else 7)
+        else:
+            s = (9 if ax > ay else 11) if dx < 0 else (13 if ay > ax else 15)
+        return lb[a, s]
+    for j in range(m_count):
+        c = mdx[j] * dy - mdy[j] * dx
+        if c == 0 and mdx[j] * dx + mdy[j] * dy > 0:
+            return lb[a, 2 * j]
+        jn = (j + 1) % m_count
+        if c > 0 and mdx[jn] * dy - mdy[jn] * dx < 0:
+            return lb[a, 2 * j + 1]
+    return 0.0
+
+
+@njit(cache=True)
+def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
+    """Run (or resume) A* over the lattice states (see the module docstring).
+
+    Cost of move j after heading a: ``length[j] + turn[a, j]`` (row M: no heading).
+    Heuristic: exact 2-D distance to the goal (backward search) plus the turn lower bound
+    (zero unless ``use_turn_lb``). Ties on f go to larger g. Successors with f equal to the
+    one expanded skip the heap (the fast stack of :mod:`.grid`). Without per-heading layers, a
+    state is dropped (at its push and at its expansion) when a closed state of the same cell
+    dominates it: ``g[b] + dominance[b, a] <= g[a]`` (:func:`dominance`), i.e. heading b
+    reaches every continuation at no greater cost. Dropped states still count as expansions
+    when closed.
+
+    The fast stack and ``f_last`` persist between calls, so a run in chunks pops exactly what
+    one run pops; ``best_dist`` and ``counters[BEST_STATE]`` give the approximate solution
+    when none is found. A bounded run (``max_expansions >= 0``, counting backward expansions
+    too) computes the goal distances of a state's neighbours before expanding it and stops,
+    the state unexpanded, when the budget runs out. Returns ``(status, heap, bheap, stack)``.
+    """
+    layers, free_any, wp, per_heading = world.layers, world.free_any, world.wp, world.per_heading
+    goal_mask, goal_x, goal_y = world.goal_mask, world.goal_x, world.goal_y
+    offs, mdx, mdy, lens = moves.offs, moves.dx, moves.dy, moves.length
+    sweep, sweep_n, turn, lb, dom = (moves.sweep, moves.sweep_n, moves.turn, moves.turn_lb,
+                                     moves.dominance)
+    shift = moves.shift
+    st, g, vdone, bstate, bg = state.st, state.g, state.vdone, state.bstate, state.bg
+    counters, f_last, best_dist = state.counters, state.f_last, state.best_dist
+    m_count = offs.shape[0]
+    hmask = m_count - 1
+    n_states = st.shape[0]
+    hn = counters[HEAP_SIZE]
+    sn = counters[STACK_SIZE]
+    f_min = f_last[0]
+    done = 0
+    while hn > 0 or sn > 0:
+        if max_expansions >= 0 and done >= max_expansions:
+            counters[HEAP_SIZE] = hn
+            counters[STACK_SIZE] = sn
+            f_last[0] = f_min
+            return RUNNING, heap, bheap, stack
+        if sn > 0:
+            sn -= 1
+            s = stack[sn]
+            if s < n_states and st[s] & 3 == CLOSED:
+                continue
+        else:
+            s, f_min, tie, hn = pop(heap, hn)
+            if s < n_states and (st[s] & 3 == CLOSED or -tie != g[s]):
+                continue
+        virtual = s >= n_states  # a start without heading
+        c = s - n_states if virtual else s >> shift
+        if virtual and vdone[c]:
+            continue
+        if max_expansions >= 0:
+            # a bounded run: the successors' distances to the goal are computed first, within
+            # the budget (backward expansions count), so that run() returns on time
+            known = True
+            for j in range(m_count):
+                u = c + offs[j]
+                if free_any[u] != 0 and bstate[u] != CLOSED:
+                    before = counters[BACKWARD_EXPANSIONS]
+                    _, bheap, known = backward_distance(u, world, moves, state, bheap,
+                                                        max(max_expansions - done, 0))
+                    done += counters[BACKWARD_EXPANSIONS] - before
+                    if not known:
+                        break
+            if not known:  # out of budget: s goes back, unexpanded, as the next pop
+                stack[sn] = s  # (there is room: it was just popped, or the stack was empty)
+                counters[HEAP_SIZE] = hn
+                counters[STACK_SIZE] = sn + 1
+                f_last[0] = f_min
+                return RUNNING, heap, bheap, stack
+        if virtual:
+            vdone[c] = 1
+            a = m_count
+            gs = 0.0
+            code = FROM_START
+        else:
+            st[s] = (st[s] & 0xFC) | CLOSED
+            a = s & hmask
+            gs = g[s]
+            code = a
+        done += 1
+        counters[EXPANSIONS] += 1
+        cx = c % wp
+        cy = c // wp
+        dist_goal = octile(cx - goal_x, cy - goal_y)
+        if dist_goal < best_dist[0]:
+            best_dist[0] = dist_goal
+            counters[BEST_STATE] = s
+        if goal_mask[c] != 0:
+            counters[HEAP_SIZE] = hn
+            counters[STACK_SIZE] = sn
+            f_last[0] = f_min
+            counters[GOAL_STATE] = s
+            return FOUND, heap, bheap, stack
+        if not per_heading and a < m_count:
+            # dominance: a closed state at this cell whose cost plus the worst extra turning
+            # it can need versus heading a is still <= g(s) does everything s does, as well
+            base = c << shift
+            dominated = False
+            for b in range(m_count):
+                if b != a and st[base + b] & 3 == CLOSED and g[base + b] + dom[b, a] <= gs:
+                    dominated = True
+                    break
+            if dominated:
+                continue
+        for j in range(m_count):
+            u = c + offs[j]
+            layer = j if per_heading else 0
+            if layers[layer, u] == 0:
+                continue
+            ok = True
+            for q in range(sweep_n[j]):
+                if layers[layer, c + sweep[j, q]] == 0:
+                    ok = False
+                    break
+            if not ok:
+                continue
+            if per_heading:
+                if a == m_count:
+                    ok = layers[j, c] != 0
+                else:
+                    # rotate in place at c from heading a to j along the shorter arc
+                    steps = (j - a) % m_count
+                    step = 1
+                    if 2 * steps > m_count:
+                        steps = m_count - steps
+                        step = -1
+                    h_i = a
+                    for _ in range(steps):
+                        h_i = (h_i + step) % m_count
+                        if layers[h_i, c] == 0:
+                            ok = False
+                            break
+                if not ok:
+                    continue
+            base = u << shift
+            t = base + j
+            status = st[t] & 3
+            if status == CLOSED:
+                continue
+            ng = gs + lens[j] + turn[a, j]
+            if status == UNSEEN or ng < g[t]:
+                if not per_heading:  # the dominance test of expansion, before the push
+                    dominated = False
+                    for b in range(m_count):
+                        if b != j and st[base + b] & 3 == CLOSED and g[base + b] + dom[b, j] <= ng:
+                            dominated = True
+                            break
+                    if dominated:
+                        continue
+                if bstate[u] == CLOSED:
+                    d2 = bg[u]
+                else:
+                    d2, bheap, _ = backward_distance(u, world, moves, state, bheap, -1)
+                # d2 == inf: no goal is reachable from u. Such states sort after every other
+                # one (key inf), so they are only expanded once no path exists, to find
+                # the closest approach for the approximate solution.
+                h = d2
+                if world.use_turn_lb and d2 != INF:
+                    h += _turn_lb(lb, j, goal_x - cx - mdx[j], goal_y - cy - mdy[j], mdx, mdy)
+                g[t] = ng
+                st[t] = (code << 2) | OPEN
+                f = ng + h
+                if f - f_min <= F_EPS:
+                    if sn == stack.shape[0]:
+                        stack = _grow_stack(stack)
+                    stack[sn] = t
+                    sn += 1
+                else:
+                    heap, hn = push(heap, hn, f, -ng, t)
+    counters[HEAP_SIZE] = hn
+    counters[STACK_SIZE] = 0
+    return FAILED, heap, bheap, stack
+
+
+@njit(cache=True)
+def dominance(turn):
+    """``(M + 1, M + 1)``: ``dom[b, a]`` = max over moves j of ``turn[b, j] - turn[a, j]``,
+    the most that heading b can pay over heading a for any next move (turn costs have no
+    triangle inequality - two 45-degree turns are cheaper than one 90 - so the direct
+    ``turn[b, a]`` is not enough)."""
+    rows = turn.shape[0]
+    out = np.empty((rows, rows), np.float64)
+    for b in range(rows):
+        for a in range(rows):
+            worst = -INF
+            for j in range(turn.shape[1]):
+                worst = max(worst, turn[b, j] - turn[a, j])
+            out[b, a] = worst
+    return out
+
+
+@njit(cache=True)
+def _grow_stack(stack):
+    out = np.empty(2 * stack.shape[0], np.int64)
+    out[: stack.shape[0]] = stack
+    return out
+
+
+@njit(cache=True)
+def lattice_parent(st, s, offs, shift):
+    """Parent id of lattice state ``s`` (see FROM_START), -1 for a start."""
+    n_states = st.shape[0]
+    if s >= n_states:
+        return -1
+    code = st[s] >> 2
+    if code == IS_START:
+        return -1
+    c = s >> shift
+    prev = c - offs[s & (offs.shape[0] - 1)]
+    if code == FROM_START:
+        return n_states + prev
+    return (prev << shift) + code
+
+
+@njit(cache=True)
+def lattice_trace(st, s, offs, shift):
+    """Ids from a start to state ``s``."""
+    n = 0
+    v = s
+    while v >= 0:
+        n += 1
+        v = lattice_parent(st, v, offs, shift)
+    out = np.empty(n, np.int64)
+    v = s
+    for i in range(n - 1, -1, -1):
+        out[i] = v
+        v = lattice_parent(st, v, offs, shift)
+    return out
+
+
+@njit(cache=True)
+def lattice_closed(st):
+    """Ids of the closed lattice states."""
+    return np.nonzero(st & 3 == CLOSED)[0]

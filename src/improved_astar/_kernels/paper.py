@@ -1,0 +1,102 @@
+"""The improved A* with paper eq. 3-5 read literally: the state is a cell and the angle
+penalty enters the open list's priority only."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .grid import CLOSED, DX8, DY8, INF, OPEN, SQRT2, UNSEEN, diag_ok, estimate, trace
+from .heap import compact, less, pop, push_in
+
+
+@njit(cache=True)
+def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg):
+    """Improved A* with eq. 3-5 read literally: state = cell, F = g + h + k * angleCost.
+
+    The penalty enters F only (the open-list priority), never g. The open list holds each
+    node once, with the F of its latest improvement (the last push wins, older entries are
+    stale); ties on F pop in insertion order. A node's angle cost uses the direction from
+    its parent's parent to its parent (a) and from its parent to it (b); zero when the
+    parent is the start: ``turn[a, b]`` is k * angleCost for the move a into a node and the
+    move b out of it, ``(9, 8)`` with row 8 (a node without a previous move) all zero.
+    Returns ``(path_flat_indices, g_of_goal, expansions)``.
+    """
+    n = free.shape[0]
+    state = np.zeros(n, np.uint8)
+    g = np.empty(n, np.float64)
+    parent = np.empty(n, np.int64)
+    stamp = np.empty(n, np.float64)  # insertion number of the live open-list entry
+    offs = DY8 * wp + DX8
+    gx = goal % wp
+    gy = goal // wp
+    # Fixed capacity, never reassigned in the loop (a growing heap returned by every push
+    # costs ~20 % here): n + 16 rows hold every live entry - at most one per open node, the
+    # one whose seq is the node's stamp - and compact drops the stale ones when it fills up.
+    heap = np.empty((n + 16, 3), np.float64)
+    hn = 0
+    seq = 0.0
+    g[start] = 0.0
+    parent[start] = -1
+    state[start] = OPEN
+    stamp[start] = seq
+    hn = push_in(heap, hn, estimate(heuristic, start % wp - gx, start // wp - gy, lm, lmg, start),
+                  seq, start)
+    arrive = np.empty(n, np.uint8)  # move index into each node (its parent -> it), 8 = start
+    arrive[start] = 8
+    # _HELD: the best entry pushed by the last expansion waits outside the heap; it is the
+    # next pop whenever it beats the heap's top (often: going straight on lowers F), which
+    # saves its push and pop. (F, seq) is a strict total order, so the pops are unchanged.
+    held = -1
+    held_f = 0.0
+    held_seq = 0.0
+    expansions = 0
+    while hn > 0 or held >= 0:
+        if held >= 0 and (hn == 0 or less(held_f, held_seq, heap[0, 0], heap[0, 1])):
+            v = held
+            tie = held_seq
+            held = -1
+        else:
+            if held >= 0:
+                hn = push_in(heap, hn, held_f, held_seq, held)
+                held = -1
+            v, key, tie, hn = pop(heap, hn)
+        if state[v] == CLOSED or tie != stamp[v]:
+            continue
+        state[v] = CLOSED
+        expansions += 1
+        if v == goal:
+            return trace(parent, v), g[v], expansions
+        if hn + 9 > heap.shape[0]:  # room for this expansion's pushes and the held entry
+            hn = compact(heap, hn, state, stamp)
+        gv = g[v]
+        a = arrive[v]
+        vx = v % wp
+        vy = v // wp
+        for m in range(8):
+            u = v + offs[m]
+            if free[u] == 0 or state[u] == CLOSED:
+                continue
+            if m & 1:
+                if not diag_ok(free, v, offs[(m + 7) & 7], offs[(m + 1) & 7], corner_cutting):
+                    continue
+                ng = gv + SQRT2
+            else:
+                ng = gv + 1.0
+            if state[u] == UNSEEN or ng < g[u]:
+                g[u] = ng
+                parent[u] = v
+                arrive[u] = m
+                state[u] = OPEN
+                hu = estimate(heuristic, vx + DX8[m] - gx, vy + DY8[m] - gy, lm, lmg, u)
+                f = ng + hu + turn[a, m]
+                seq += 1.0
+                stamp[u] = seq
+                if held < 0:
+                    held, held_f, held_seq = u, f, seq
+                elif f < held_f:  # a later push only wins on a strictly smaller F
+                    hn = push_in(heap, hn, held_f, held_seq, held)
+                    held, held_f, held_seq = u, f, seq
+                else:
+                    hn = push_in(heap, hn, f, seq, u)
+    return np.empty(0, np.int64), INF, expansions

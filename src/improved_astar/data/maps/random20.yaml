@@ -1,0 +1,8 @@
+# random20: the paper's environment, redrawn (see make_paper_maps.py); seed 44
+image: random20.pgm
+mode: trinary
+resolution: 1.0
+origin: [0.0, 0.0, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196

@@ -1,0 +1,55 @@
+"""Basic A* (paper eq. 1-2): 8-connected, cardinal step 1, diagonal step sqrt(2); returns the
+exact shortest path (the MovingAI optimum under the no-corner-cutting rule).
+
+Without corner cutting it runs as jump point search (Harabor & Grastien 2014): the same
+optimum, with only the cells where an optimal run must branch as nodes. ``expansions`` then
+counts jump points. With corner cutting it is plain A* over every cell.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._kernels.astar import astar_cells, jps_kernel
+
+__all__ = ["basic_astar", "release_jps_scratch"]
+
+# Scratch space of the jump point search, kept between calls: allocating the per-cell arrays
+# afresh costs the page faults of first touching them on every query (about 8 ms of a
+# 1000 x 1000 search). A call takes the arrays out of the pool and puts them back, so
+# concurrent calls never share them. The pool keeps the arrays of the largest grid searched
+# so far (14 bytes per cell); release_jps_scratch() frees them.
+_JPS_SCRATCH: list = []
+
+
+def release_jps_scratch() -> None:
+    """Free the scratch arrays kept by the jump point search."""
+    _JPS_SCRATCH.clear()
+
+
+def basic_astar(free: np.ndarray, row_width: int, start: int, goal: int, *,
+                corner_cutting: bool, heuristic: int, landmarks=None, landmark_goal=None):
+    """Basic A* on the padded flat ``free`` grid (:mod:`.padded`).
+
+    ``heuristic``: 0 octile, 1 Euclidean, 2 octile or landmarks (``landmarks`` ``(L, n)``
+    distances from each landmark, ``landmark_goal`` ``(L,)`` theirs to the goal). Returns
+    ``(path_flat_indices, cost, expansions)``: every cell of an optimal path (empty and inf
+    when unreachable).
+    """
+    if corner_cutting:
+        return astar_cells(free, row_width, start, goal, True, heuristic, landmarks,
+                           landmark_goal)
+    n = free.shape[0]
+    try:
+        scratch = _JPS_SCRATCH.pop()  # atomic: a concurrent call gets none, allocates its own
+    except IndexError:
+        scratch = None
+    if scratch is None or scratch[0].shape[0] < n:
+        index = np.int32 if n < 2**31 else np.int64
+        scratch = (np.empty(n, np.uint8), np.empty(n, np.float64), np.empty(n, index),
+                   np.empty(n, np.uint8), np.empty(1024, index), np.empty((1024, 2), np.float64))
+    path, cost, expansions, stack, heap = jps_kernel(free, row_width, start, goal, heuristic,
+                                                     landmarks, landmark_goal, *scratch)
+    if not _JPS_SCRATCH:  # keep one set
+        _JPS_SCRATCH.append(scratch[:4] + (stack, heap))
+    return path, cost, expansions

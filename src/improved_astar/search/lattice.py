@@ -1,0 +1,340 @@
+"""The heading lattice: A* over (cell, incoming heading), the improved A*'s exact mode and the
+OMPL planner's search.
+
+The search minimises
+
+    J = length + k * sum over turns of (angleCost(cos theta) - angleCost(1))
+
+(:func:`~improved_astar.search.costs.lattice_turn_costs`): eq. 5 shifted so that going
+straight costs 0, which keeps every edge cost positive for every k >= 0. A 45-degree turn
+costs 0.250 k, 90 degrees 1.264 k, 135 degrees 1.971 k, a reversal 2.264 k. The heuristic is
+the exact 2-D obstacle-aware distance to the goal (a resumable backward search that expands
+only what is asked of it) plus an exact lower bound on the turning still needed to face the
+goal on an empty grid; both are consistent, so the result is optimal.
+
+:class:`LatticeSearch` is resumable (``run(max_expansions)`` returns ``"running"`` and goes on
+where it stopped; a search run in chunks expands exactly what one run does), takes several
+starts and goals, per-heading validity layers (for a robot footprint), and returns the best
+partial path when the goal is not reached. A state takes 9 bytes: its cost and one byte of
+status and parent heading.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._enum import choice
+from .._kernels import heap as kheap
+from .._kernels import lattice as K
+from .._kernels.grid import PAD, octile
+from ..errors import InvalidGoal, InvalidStart, ParameterError, PlanningError
+from .costs import lattice_turn_costs
+from .moves import lattice_moves, swept_cells
+from .options import DEFAULT_K, Diagonal, penalty_scale
+
+__all__ = ["LatticeResult", "LatticeSearch"]
+
+
+@dataclass(frozen=True)
+class LatticeResult:
+    """Outcome of a :class:`LatticeSearch`: cells ``(N, 2)`` int64, ``headings`` ``(N,)``
+    (-1 where a start had no incoming heading), ``cost`` (lattice objective), ``length``
+    (geometric, cells). ``approximate`` is True when the goal was not reached and the cells
+    lead to the closest state found (by octile distance to the first goal)."""
+
+    found: bool
+    approximate: bool
+    cells: np.ndarray
+    headings: np.ndarray
+    cost: float
+    length: float
+    expansions: int
+
+
+def polyline_length(points: np.ndarray) -> float:
+    """Euclidean length of the polyline through ``points`` ``(N, 2)`` (0 below 2 points)."""
+    if len(points) < 2:
+        return 0.0
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+
+
+@functools.lru_cache(maxsize=32)
+def _turn_tables(headings: int, k: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(turn costs, turn lower bounds, dominance)`` per (headings, k), shared by every search
+    (the bounds take milliseconds in Python, more than a small search); never mutated."""
+    moves = lattice_moves(headings)
+    turn = lattice_turn_costs(moves, k)
+    return turn, _turn_lower_bounds(moves, turn), K.dominance(turn)
+
+
+def _turn_lower_bounds(moves: np.ndarray, turn: np.ndarray) -> np.ndarray:
+    """``(M + 1, 2M)``: least turning cost from heading a to reach a displacement in sector s.
+
+    Sector 2j is the ray of move j, sector 2j+1 the open cone between moves j and j+1. Any
+    move sequence whose sum lies in a sector must use two headings p, q whose cone contains
+    it (Caratheodory in 2-D), so the bound is the cheapest way to visit both, turning through
+    intermediate headings as needed (Floyd-Warshall over the turn table). It is the exact
+    optimum of that relaxation, hence consistent.
+    """
+    m = len(moves)
+    tc = turn[:-1].copy()
+    for via in range(m):
+        tc = np.minimum(tc, tc[:, via:via + 1] + tc[via:via + 1, :])
+    from_a = np.vstack([tc, np.zeros((1, m))])  # the 'no heading' row turns for free
+    reps = []
+    for j in range(m):
+        reps.append(moves[j].astype(float))
+        reps.append(moves[j] / np.linalg.norm(moves[j]) +
+                    moves[(j + 1) % m] / np.linalg.norm(moves[(j + 1) % m]))
+    lb = np.full((m + 1, 2 * m), np.inf)
+    for s, r in enumerate(reps):
+        for p in range(m):
+            for q in range(p, m):
+                dp, dq = moves[p].astype(float), moves[q].astype(float)
+                if p == q:
+                    inside = abs(dp[0] * r[1] - dp[1] * r[0]) < 1e-12 and dp @ r > 0
+                else:
+                    det = dp[0] * dq[1] - dp[1] * dq[0]
+                    if abs(det) < 1e-12:
+                        continue  # opposite headings span a line; (p, p) covers it cheaper
+                    alpha = (r[0] * dq[1] - r[1] * dq[0]) / det
+                    beta = (dp[0] * r[1] - dp[1] * r[0]) / det
+                    inside = alpha >= -1e-12 and beta >= -1e-12
+                if not inside:
+                    continue
+                visit = np.minimum(from_a[:, p] + tc[p, q], from_a[:, q] + tc[q, p])
+                lb[:, s] = np.minimum(lb[:, s], visit)
+    assert np.all(np.isfinite(lb))
+    return lb
+
+
+def _aligned_empty(n: int, align: int = 64) -> np.ndarray:
+    """Uninitialised float64 ``(n,)`` starting on an ``align``-byte boundary (a cell's 8
+    lattice costs then fill exactly one cache line)."""
+    buf = np.empty(n + align // 8, np.float64)
+    skip = (-buf.ctypes.data % align) // 8
+    return buf[skip:skip + n]
+
+
+_STATUS = {K.RUNNING: "running", K.FOUND: "found", K.FAILED: "failed"}
+
+
+class LatticeSearch:
+    """A* over (cell, incoming heading), resumable (see the module docstring).
+
+    Parameters
+    ----------
+    free_layers
+        Boolean ``(L, H, W)`` (or ``(H, W)``): ``L == 1`` (validity independent of heading) or
+        ``L == headings`` (layer j: a robot centred in cell (x, y) with heading j's yaw is
+        collision-free).
+    goals
+        ``(G, 2)`` goal cells ``(x, y)``; any heading at a goal cell ends the search.
+    headings
+        8 or 16 (see :func:`~improved_astar.search.moves.lattice_moves`).
+    k
+        Penalty scale of the shifted eq. 5 turn cost (>= 0).
+    diagonal
+        The diagonal rule (:class:`~improved_astar.search.options.Diagonal`); knight moves
+        always need the two cells they cross.
+
+    A move j from cell c with incoming heading a to c + d_j is valid when its target and
+    swept cells are free in layer j and, with per-heading layers, c is free in every layer on
+    the shorter arc from a to j (a rotation in place; a reversal turns counter-clockwise).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> search = LatticeSearch(np.ones((4, 5), bool), [(4, 3)], k=2.0)
+    >>> search.add_start(0, 0)
+    >>> search.run()
+    'found'
+    >>> search.result().cells[-1].tolist()
+    [4, 3]
+    """
+
+    def __init__(self, free_layers: np.ndarray, goals, *, headings: int = 8,
+                 k: float = DEFAULT_K, diagonal: Diagonal | str = Diagonal.NO_CORNER_CUTTING):
+        layers = np.asarray(free_layers)
+        if layers.ndim == 2:
+            layers = layers[None]
+        if layers.ndim != 3 or layers.shape[1] < 1 or layers.shape[2] < 1:
+            raise ParameterError(f"free_layers must be (L, H, W), got shape {layers.shape}")
+        moves = lattice_moves(headings)
+        m = len(moves)
+        if layers.shape[0] not in (1, m):
+            raise ParameterError(f"free_layers must have 1 or {m} layers, got {layers.shape[0]}")
+        self.k = penalty_scale(k)
+        rule = choice(Diagonal, diagonal, "diagonal")
+        self.headings = m
+        self.height, self.width = layers.shape[1:]
+        padded = np.pad(layers.astype(bool), ((0, 0), (PAD, PAD), (PAD, PAD)))
+        self._wp = wp = padded.shape[2]
+        self._layers = np.ascontiguousarray(padded.reshape(len(padded), -1).astype(np.uint8))
+        self._free_any = np.ascontiguousarray(self._layers.max(axis=0))
+        self._per_heading = self._layers.shape[0] == m and m > 1 and not np.array_equal(
+            self._layers.min(axis=0), self._free_any)
+        goals = np.asarray(goals, dtype=np.int64).reshape(-1, 2)
+        if len(goals) == 0:
+            raise InvalidGoal("at least one goal cell is needed")
+        for gx, gy in goals:
+            if not (0 <= gx < self.width and 0 <= gy < self.height):
+                raise InvalidGoal(f"goal ({gx}, {gy}) is outside the {self.width} x "
+                                  f"{self.height} map")
+        self._goal_flat = (goals[:, 1] + PAD) * wp + goals[:, 0] + PAD
+        self._goal_mask = np.zeros(self._free_any.shape, np.uint8)
+        self._goal_mask[self._goal_flat] = 1
+        self._goal_xy = (int(goals[0, 0] + PAD), int(goals[0, 1] + PAD))
+
+        sweep, sweep_n = swept_cells(moves, rule is Diagonal.CORNER_CUTTING)
+        turn, turn_lb, dominance = _turn_tables(m, self.k)
+        self._moves = K.Moves(
+            offs=moves[:, 1] * wp + moves[:, 0], dx=np.ascontiguousarray(moves[:, 0]),
+            dy=np.ascontiguousarray(moves[:, 1]), length=np.linalg.norm(moves, axis=1),
+            sweep=sweep[:, :, 1] * wp + sweep[:, :, 0], sweep_n=sweep_n, turn=turn,
+            turn_lb=turn_lb, dominance=dominance, shift=m.bit_length() - 1)
+
+        n_cells = self._free_any.shape[0]
+        self._n_states = n_states = n_cells * m
+        counters = np.zeros(K.N_COUNTERS, np.int64)
+        counters[K.GOAL_STATE] = counters[K.BEST_STATE] = -1
+        # np.zeros maps lazily-zeroed pages: only the states the search touches cost anything
+        self._state = K.State(st=np.zeros(n_states, np.uint8), g=_aligned_empty(n_states),
+                              vdone=np.zeros(n_cells, np.uint8),
+                              bstate=np.zeros(n_cells, np.uint8),
+                              bg=np.empty(n_cells, np.float64), counters=counters,
+                              f_last=np.array([-np.inf]), best_dist=np.array([np.inf]))
+        self._heap = kheap.new_heap()
+        self._bheap = kheap.new_heap()
+        self._stack = np.empty(256, np.int64)  # the lattice's fast stack, kept between runs
+        self._world: K.World | None = None  # made by the first add_start (the backward target)
+        self._status = "running"
+        self._virtual: set[int] = set()  # ids of the starts without heading
+
+    # -- setup --
+    def add_start(self, x: int, y: int, heading: int = -1) -> None:
+        """Add a start cell; ``heading`` is the incoming heading index or -1 for none.
+
+        Raises :class:`~improved_astar.errors.InvalidStart` for a start outside the map or in
+        collision, :class:`~improved_astar.errors.ParameterError` for a bad heading."""
+        if not (0 <= x < self.width and 0 <= y < self.height):
+            raise InvalidStart(f"start ({x}, {y}) is outside the {self.width} x {self.height} "
+                               "map")
+        if not (-1 <= heading < self.headings):
+            raise ParameterError(f"start heading must be -1 or in [0, {self.headings}), got "
+                                 f"{heading}")
+        c = (y + PAD) * self._wp + x + PAD
+        layer = heading if (self._per_heading and heading >= 0) else 0
+        if self._layers[layer, c] == 0 and (heading >= 0 or self._free_any[c] == 0):
+            raise InvalidStart(f"start ({x}, {y}) is in collision")
+        state = self._state
+        if self._world is None:
+            self._world = K.World(
+                layers=self._layers, free_any=self._free_any, wp=self._wp,
+                per_heading=self._per_heading, goal_mask=self._goal_mask,
+                goal_x=self._goal_xy[0], goal_y=self._goal_xy[1],
+                use_turn_lb=len(self._goal_flat) == 1,
+                target_x=c % self._wp, target_y=c // self._wp)
+            self._seed_backward()
+        if heading < 0:
+            s = self._n_states + c  # no state of the array: see _kernels.lattice
+            if s in self._virtual:
+                return
+            self._virtual.add(s)
+        else:
+            s = (c << self._moves.shift) + heading
+            if state.st[s] != K.UNSEEN:
+                return
+            state.g[s] = 0.0
+            state.st[s] = (K.IS_START << 2) | K.OPEN
+        # Key 0: a start is expanded first anyway, and its distance to the goal is left to
+        # run(), which computes distances within its budget (the backward search to a far
+        # start is most of a search's work).
+        counters = state.counters
+        self._heap, counters[K.HEAP_SIZE] = kheap.heap_push(self._heap, counters[K.HEAP_SIZE],
+                                                            0.0, -0.0, s)
+        dist = octile(c % self._wp - self._goal_xy[0], c // self._wp - self._goal_xy[1])
+        if dist < state.best_dist[0]:
+            state.best_dist[0] = dist
+            counters[K.BEST_STATE] = s
+
+    def _seed_backward(self) -> None:
+        world, state = self._world, self._state
+        counters = state.counters
+        for gflat in self._goal_flat:
+            if not self._free_any[gflat]:
+                continue
+            state.bg[gflat] = 0.0
+            state.bstate[gflat] = K.OPEN
+            h = octile(gflat % self._wp - world.target_x, gflat // self._wp - world.target_y)
+            self._bheap, counters[K.BACKWARD_HEAP_SIZE] = kheap.heap_push(
+                self._bheap, counters[K.BACKWARD_HEAP_SIZE], h, -0.0, gflat)
+
+    # -- search --
+    def run(self, max_expansions: int | None = None) -> str:
+        """Expand up to ``max_expansions`` states (all needed if None), backward expansions
+        included.
+
+        Returns ``"found"``, ``"failed"`` (no path exists) or ``"running"`` (budget used up).
+        """
+        if self._world is None:
+            raise PlanningError("add_start() must be called before run()")
+        if self._status != "running":
+            return self._status
+        budget = -1 if max_expansions is None else max(int(max_expansions), 1)
+        status, self._heap, self._bheap, self._stack = K.lattice_run(
+            budget, self._world, self._moves, self._state, self._heap, self._bheap, self._stack)
+        self._status = _STATUS[status]
+        return self._status
+
+    @property
+    def expansions(self) -> int:
+        """Lattice states closed so far."""
+        return int(self._state.counters[K.EXPANSIONS])
+
+    @property
+    def backward_expansions(self) -> int:
+        """Cells closed so far by the backward search for the exact distances to the goal."""
+        return int(self._state.counters[K.BACKWARD_EXPANSIONS])
+
+    def _decode(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        states = np.asarray(states, np.int64)
+        virtual = states >= self._n_states
+        c = np.where(virtual, states - self._n_states, states >> self._moves.shift)
+        h = np.where(virtual, -1, states & (self.headings - 1))
+        cells = np.stack([c % self._wp - PAD, c // self._wp - PAD], axis=1).astype(np.int64)
+        return cells, h.astype(np.int64)
+
+    def result(self) -> LatticeResult:
+        """The path found, or the best partial path (``approximate=True``), or empty."""
+        found = self._status == "found"
+        counters = self._state.counters
+        end = counters[K.GOAL_STATE] if found else counters[K.BEST_STATE]
+        if end < 0:
+            empty = np.zeros((0, 2), np.int64)
+            return LatticeResult(False, False, empty, np.zeros(0, np.int64), math.inf, math.inf,
+                                 self.expansions)
+        states = K.lattice_trace(self._state.st, end, self._moves.offs, self._moves.shift)
+        cells, heads = self._decode(states)
+        length = polyline_length(cells.astype(float))
+        if not found:
+            cost = math.inf
+        else:
+            cost = 0.0 if end >= self._n_states else float(self._state.g[end])
+        return LatticeResult(found, not found, cells, heads, cost, length, self.expansions)
+
+    def explored(self) -> tuple[np.ndarray, np.ndarray]:
+        """Closed states ``(K, 3)`` of ``(x, y, heading)`` and each one's parent index into
+        them (-1 for a start)."""
+        st, offs, shift = self._state.st, self._moves.offs, self._moves.shift
+        starts = [v for v in sorted(self._virtual) if self._state.vdone[v - self._n_states]]
+        closed = np.concatenate([np.array(starts, np.int64), K.lattice_closed(st)])
+        cells, heads = self._decode(closed)
+        where = {int(s): i for i, s in enumerate(closed)}
+        parents = np.array([where.get(int(K.lattice_parent(st, s, offs, shift)), -1)
+                            for s in closed], np.int64)
+        return np.column_stack([cells, heads]), parents

@@ -1,0 +1,125 @@
+"""The search options, declared once: their names, values, defaults and checks.
+
+Every other place (``plan``'s signature, :class:`~improved_astar.search.lattice.LatticeSearch`,
+the OMPL planner, the CLI's ``choices``, the harness's configuration checks) derives from
+here. An option accepts its enum member or the member's string value; anything else raises
+:class:`~improved_astar.errors.ParameterError` naming the option and its values.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .._enum import Option, choice
+from ..errors import ParameterError
+
+__all__ = [
+    "DEFAULT_K",
+    "Diagonal",
+    "Heuristic",
+    "Method",
+    "Mode",
+    "SearchOptions",
+    "penalty_scale",
+]
+
+#: The angle-penalty scale the paper recommends (section 3.1, Table 1).
+DEFAULT_K = 2.0
+
+
+class Method(Option):
+    """``astar``: basic A* (eq. 1-2); ``improved``: the angle-change penalty (eq. 3-5);
+    ``theta*``: any-angle Theta*."""
+
+    ASTAR = "astar"
+    IMPROVED = "improved"
+    THETA_STAR = "theta*"
+
+
+class Mode(Option):
+    """How ``improved`` reads the penalty: ``exact`` (heading lattice, optimal for the
+    penalised cost) or ``paper`` (eq. 3-5 literally: in the priority only)."""
+
+    EXACT = "exact"
+    PAPER = "paper"
+
+
+class Diagonal(Option):
+    """``no-corner-cutting``: a diagonal step needs both cells beside it free (the MovingAI
+    rule); ``corner-cutting``: it needs only its target."""
+
+    NO_CORNER_CUTTING = "no-corner-cutting"
+    CORNER_CUTTING = "corner-cutting"
+
+
+class Heuristic(Option):
+    """``octile`` (the exact empty-grid distance), ``euclidean`` (the paper's eq. 2), or
+    ``landmarks`` (the larger of octile and the map's differential heuristic)."""
+
+    OCTILE = "octile"
+    EUCLIDEAN = "euclidean"
+    LANDMARKS = "landmarks"
+
+
+def penalty_scale(k: object, name: str = "k") -> float:
+    """The angle-penalty scale as a float: finite and >= 0, else :class:`ParameterError`."""
+    if isinstance(k, bool):
+        raise ParameterError(f"{name} must be a number, got {k!r}")
+    try:
+        kf = float(k)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number, got {k!r}") from None
+    if not math.isfinite(kf) or kf < 0:
+        raise ParameterError(f"{name} must be a finite number >= 0, got {k!r}")
+    return kf
+
+
+@dataclass(frozen=True)
+class SearchOptions:
+    """The options of :func:`~improved_astar.search.plan`, validated on construction.
+
+    Attributes
+    ----------
+    method : Method
+        Which search (default ``improved``).
+    k : float
+        Penalty scale for ``improved`` (>= 0; default :data:`DEFAULT_K`); ignored otherwise.
+    mode : Mode
+        For ``improved``: ``exact`` (default) or ``paper``; ignored otherwise.
+    diagonal : Diagonal
+        The diagonal rule (default ``no-corner-cutting``).
+    heuristic : Heuristic
+        For ``astar`` and paper mode (default ``octile``); exact mode and Theta* use their own,
+        and ``landmarks`` is refused for them.
+    """
+
+    method: Method = Method.IMPROVED
+    k: float = DEFAULT_K
+    mode: Mode = Mode.EXACT
+    diagonal: Diagonal = Diagonal.NO_CORNER_CUTTING
+    heuristic: Heuristic = Heuristic.OCTILE
+
+    def __post_init__(self) -> None:
+        for name in ("method", "diagonal", "heuristic", "k"):
+            object.__setattr__(self, name, self.check(name, getattr(self, name)))
+        if self.method is Method.IMPROVED:
+            object.__setattr__(self, "mode", self.check("mode", self.mode))
+        if self.heuristic is Heuristic.LANDMARKS and not (
+                self.method is Method.ASTAR or (self.method is Method.IMPROVED
+                                                and self.mode is Mode.PAPER)):
+            raise ParameterError("heuristic='landmarks' is for method='astar' and paper mode "
+                                 "only")
+
+    @staticmethod
+    def check(name: str, value: object):
+        """One option alone, checked and converted as construction does (a configuration
+        file's value can so be pinned to its key); ``KeyError`` for an unknown name."""
+        if name == "k":
+            return penalty_scale(value)
+        kind = {"method": Method, "mode": Mode, "diagonal": Diagonal, "heuristic": Heuristic}
+        return choice(kind[name], value, name)
+
+    @property
+    def corner_cutting(self) -> bool:
+        return self.diagonal is Diagonal.CORNER_CUTTING

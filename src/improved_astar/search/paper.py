@@ -1,0 +1,26 @@
+"""The improved A* with paper eq. 3-5 read literally (``mode="paper"``).
+
+The state is a cell and ``k * angleCost`` (:func:`~improved_astar.search.costs.angle_cost`)
+is added to the priority ``F = g + h + k * angleCost`` only, never to g. It reorders the
+search toward straight continuations but does not make turning paths cost more, so it
+optimises nothing exactly; ``cost`` is the plain path length.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._kernels.paper import astar_paper
+from .costs import paper_turn_table
+
+__all__ = ["paper_astar"]
+
+
+def paper_astar(free: np.ndarray, row_width: int, start: int, goal: int, *,
+                corner_cutting: bool, heuristic: int, k: float, landmarks=None,
+                landmark_goal=None):
+    """Paper mode on the padded flat grid; arguments as
+    :func:`~improved_astar.search.astar.basic_astar`, plus the penalty scale ``k``. Returns
+    ``(path_flat_indices, g_of_goal, expansions)``."""
+    return astar_paper(free, row_width, start, goal, corner_cutting, heuristic,
+                       paper_turn_table(k), landmarks, landmark_goal)

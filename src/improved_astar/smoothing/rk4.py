@@ -1,0 +1,586 @@
+"""RK4 force-field path smoothing (paper section 3.2, eq. 6-9), as a function and as an OMPL
+path-simplifier stage, plus pipelines that mix it with OMPL's own simplifier stages.
+
+The model: every path point is a unit mass whose velocity is the resultant force
+(``dP/dt = F(P)``), integrated with classical RK4 (eq. 6),
+
+* ``F_attract = alpha * (P_original - P)`` (eq. 7), pulls each point back to its input place;
+* ``F_smooth  = beta * (P_prev + P_next - 2 P)`` (eq. 8), a discrete spring / Laplacian;
+* ``F_repel   = gamma * (1/d - 1/r) * d_vec / d**2`` for ``d < r``, else 0 (eq. 9), with ``d``
+  the distance to the nearest obstacle and ``d_vec`` the unit vector away from it.
+
+The choices the paper leaves open, each a parameter of :func:`smooth_rk4`:
+
+``spacing = 1.0`` (cells)
+    Every input segment longer than this is split into equal pieces before smoothing (input
+    vertices are kept). Why: eq. 8 acts between neighbours, so its strength depends on the
+    point spacing (the smoothing length is about ``spacing * sqrt(beta / alpha)``, 1.7 cells
+    with the defaults). One cell is the density of the A* paths the paper smooths, and a
+    path whose long segments were left sparse (e.g. after ``reduceVertices``) would let the
+    springs pull chords through obstacles. Splitting only adds points on the input, so the
+    resampled input is exactly as valid as the input: it is the fallback of the repair.
+``radius = 0.5`` (cells), the detection radius ``r``
+    Half the narrowest gap between two obstacle squares that do not touch (one cell). The
+    repulsion comes from the *nearest* obstacle, so on the centre line of a corridor its
+    direction flips; with ``r <= 0.5`` the force is already zero there and points settle,
+    with a larger ``r`` they chatter from wall to wall (seen with ``r = 1``: paths got longer
+    and never converged). Grid paths run through cell centres, half a cell from the walls
+    they follow, so they start with no repulsion; it acts where the springs pull the path
+    toward an obstacle, which is the role the paper gives it (keep the path out).
+``step = 1.0``, the RK4 step ``h``
+    The largest round step inside RK4's stability interval (about ``-2.78 < h*lambda < 0``)
+    for the paper's spring terms: their stiffest mode is ``alpha + 4 beta = 1.3``. With
+    ``h = 1``, 100 iterations integrate to ``t = 100``, well past the slowest relaxation time
+    ``1 / alpha = 10``. The repulsion is much stiffer near obstacles (the slope of eq. 9 grows
+    like ``3 gamma / d**4``), so each iteration uses ``h = min(step, 2.5 / L)`` with ``L`` the
+    largest stiffness bound over the points (springs plus ``gamma * |d/dd eq. 9|``), and is
+    redone with a smaller ``h`` when the RK4 stages reach stiffer places than the start. One
+    ``h`` for all points, as eq. 6 is written; a fixed ``h = 1`` makes points next to walls
+    oscillate and blow up. (Near obstacles ``h`` is typically 0.1-0.2, so 100 iterations may
+    end before ``threshold`` is met: ``report.converged`` says so.)
+``threshold = 0.01`` and what "change" measures
+    ``change`` = the largest displacement of any point in one iteration, in cells, scaled by
+    ``step / h_used`` when the step was reduced (i.e. ``step`` times the largest point
+    velocity), so a smaller step cannot fake convergence. Iteration stops when
+    ``change < threshold`` or after ``max_iterations = 100``.
+``fix_endpoints = True``
+    Start and goal are not moved (a planner's path must still connect them). With ``False``
+    the end points feel attraction and repulsion (they have no second neighbour for eq. 8).
+``min_distance = 0.05`` (cells)
+    Eq. 9 tends to infinity as ``d -> 0``; ``d`` is floored at this value so the ODE stays
+    finite for a point that an RK4 stage carries into an obstacle (its direction then comes
+    from the signed distance, pointing out of the obstacle). The step never drops below
+    ``step / 1000`` (bounded work); a point that close is left to the repair.
+Sum over obstacles in eq. 9
+    On a grid the blocked squares form one obstacle set and ``d``, ``d_vec`` are its exact
+    distance and direction (:mod:`improved_astar.distance`). Summing over cells instead would
+    count one straight wall several times, more at finer resolution. In a polygon world
+    (:class:`SpaceInformationChecker` with ``world=``) it is the nearest polygon, from exact
+    2-D distances (shapely; python-fcl's GJK distances are unreliable, see
+    :mod:`improved_astar.ompl.collision`).
+
+The guarantee (after the iterations): the paper corrects points inside obstacles by linear
+interpolation between their valid neighbours; this is done first. Then every segment is
+checked as a continuous curve (exactly on a grid, through the validity checker at a fine
+resolution otherwise). On each stretch that is still invalid the points are pulled back
+toward the (resampled) input, ``P = P_in + lam * (P_smoothed - P_in)`` with ``lam`` halved
+round by round (and tapered over a few neighbours to avoid kinks) until valid; ``lam = 0`` is
+the input itself, so the result is never less valid than the input. End points are kept.
+
+Speed: when the checker's ``repulsion_grid`` is a grid (a :class:`GridMap`, or the OMPL
+stage with a grid) and ``radius < 1``, the iterations run as one compiled loop
+(:mod:`improved_astar._kernels.rk4`); every other checker gets the numpy
+:func:`integrate_reference`, which the tests hold the compiled loop to (same trajectory to
+~1e-9).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.ndimage import grey_erosion
+
+from .._enum import Option, choice
+from ..errors import ParameterError, PlanningError
+from ..maps import GridMap
+from .checkers import GridChecker, PathChecker
+
+__all__ = [
+    "InvalidInput",
+    "RK4Params",
+    "RK4Report",
+    "force_terms",
+    "integrate_reference",
+    "resample_path",
+    "smooth_resampled",
+    "smooth_rk4",
+]
+
+# RK4's stability interval on the negative real axis ends near -2.785; aim at 2.5, accept
+# up to 2.75 when the stages turn out stiffer than the start.
+_RK4_STABLE = 2.5
+_RK4_LIMIT = 2.75
+# The step is never reduced below this fraction of ``step`` (bounded work per iteration).
+_MIN_STEP_FRACTION = 1e-3
+# lam below this becomes 0 (the stretch is put back on the input path).
+_LAM_FLOOR = 1.0 / 32.0
+# Repair rounds before giving up on blending and reverting every unresolved stretch.
+_MAX_REPAIR_ROUNDS = 40
+
+
+# -- the parameters ------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RK4Params:
+    """The smoother's parameters, validated on construction (each default and why: the
+    module documentation). Lengths are in the path's units (cells on a grid).
+
+    Attributes
+    ----------
+    alpha, beta, gamma : float
+        Eq. 7, 8, 9 gains (>= 0; the paper's 0.1, 0.3, 0.6).
+    radius : float
+        Detection radius ``r`` of eq. 9 (> 0).
+    step : float
+        RK4 step ``h`` (> 0), reduced where the repulsion is stiff.
+    max_iterations : int
+        Iteration limit (>= 0).
+    threshold : float
+        Convergence: stop when the change is below it (>= 0).
+    spacing : float
+        Resampling: longer input segments are split (> 0; ``inf``: no resampling).
+    fix_endpoints : bool
+        Keep start and goal in place.
+    min_distance : float
+        Floor of ``d`` in eq. 9 (> 0, < ``radius``).
+
+    Examples
+    --------
+    >>> RK4Params(gamma=0.0).replace(beta=0.5).beta
+    0.5
+    """
+
+    alpha: float = 0.1
+    beta: float = 0.3
+    gamma: float = 0.6
+    radius: float = 0.5
+    step: float = 1.0
+    max_iterations: int = 100
+    threshold: float = 0.01
+    spacing: float = 1.0
+    fix_endpoints: bool = True
+    min_distance: float = 0.05
+
+    def __post_init__(self) -> None:
+        for name in ("alpha", "beta", "gamma"):
+            v = getattr(self, name)
+            if not (_is_number(v) and math.isfinite(v) and v >= 0):
+                raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")
+        for name in ("radius", "step", "spacing", "min_distance"):
+            v = getattr(self, name)
+            finite = math.isfinite(v) if _is_number(v) else False
+            if not (_is_number(v) and v > 0 and (finite or name == "spacing")):
+                raise ParameterError(f"{name} must be a finite number > 0, got {v!r}"
+                                     + (" (inf: no resampling)" if name == "spacing" else ""))
+        if self.min_distance >= self.radius:
+            raise ParameterError(f"min_distance ({self.min_distance}) must be < radius "
+                                 f"({self.radius})")
+        mi = self.max_iterations
+        if isinstance(mi, bool) or not isinstance(mi, int | np.integer) or mi < 0:
+            raise ParameterError(f"max_iterations must be an integer >= 0, got {mi!r}")
+        th = self.threshold
+        if not (_is_number(th) and math.isfinite(th) and th >= 0):
+            raise ParameterError(f"threshold must be a finite number >= 0, got {th!r}")
+
+    def replace(self, **changes) -> RK4Params:
+        """A copy with ``changes`` (validated); an unknown name raises ``TypeError``, as an
+        unknown keyword argument does."""
+        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
+        if unknown:
+            raise TypeError(f"unknown RK4 parameter(s) {sorted(unknown)}; valid: "
+                                 f"{sorted(f.name for f in dataclasses.fields(self))}")
+        return dataclasses.replace(self, **changes)
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool)
+
+
+class InvalidInput(Option):
+    """What the smoother does with an input path that is not valid itself: ``raise``
+    (:class:`~improved_astar.errors.PlanningError`), ``passthrough`` (return it unchanged) or
+    ``smooth`` (smooth it without making it worse anywhere)."""
+
+    RAISE = "raise"
+    PASSTHROUGH = "passthrough"
+    SMOOTH = "smooth"
+
+
+# -- the report --------------------------------------------------------------------------
+@dataclass
+class RK4Report:
+    """What :func:`smooth_rk4` did.
+
+    ``iterations``: RK4 iterations run; ``final_change``: the last iteration's change (see the
+    module doc); ``converged``: ``final_change < threshold``; ``input_points`` / ``points``:
+    before and after resampling; ``interpolated``: points inside obstacles replaced by linear
+    interpolation (the paper's correction); ``pulled_back``: points moved part of the way
+    back toward the input to repair a stretch; ``reverted``: points put back on the input;
+    ``repair_rounds``: validity rounds needed; ``valid``: the output passed the continuous
+    check; ``input_valid``: the input passed it (``None``: not fully checked, which
+    ``invalid_input="smooth"`` does only where needed); ``min_step``: the smallest RK4 step used;
+    ``passthrough``: why the input was returned unchanged, or ``None``; ``blend``: each
+    output point's final ``lam`` (1 = as smoothed, 0 = on the input).
+    """
+
+    iterations: int = 0
+    final_change: float = 0.0
+    converged: bool = False
+    input_points: int = 0
+    points: int = 0
+    interpolated: int = 0
+    pulled_back: int = 0
+    reverted: int = 0
+    repair_rounds: int = 0
+    valid: bool = True
+    min_step: float = math.nan
+    passthrough: str | None = None
+    input_valid: bool | None = True
+    time_s: float = 0.0
+    change_history: list[float] = field(default_factory=list, repr=False)
+    step_history: list[float] = field(default_factory=list, repr=False)
+    blend: np.ndarray | None = field(default=None, repr=False)
+
+
+# -- the forces ----------------------------------------------------------------------------
+def _repel_magnitude(d: np.ndarray, radius: float) -> np.ndarray:
+    """Eq. 9 without gamma: ``(1/d - 1/r) / d**2`` (for ``d < r``)."""
+    return (1.0 / d - 1.0 / radius) / (d * d)
+
+
+def _repel_slope(d: np.ndarray, radius: float) -> np.ndarray:
+    """Derivative of :func:`_repel_magnitude` with respect to ``d``."""
+    return -3.0 / d**4 + 2.0 / (radius * d**3)
+
+
+def force_terms(
+    path: np.ndarray,
+    original: np.ndarray,
+    checker: PathChecker | GridMap,
+    params: RK4Params | None = None,
+    **overrides,
+) -> dict[str, np.ndarray]:
+    """The three forces of eq. 7-9 at ``path`` (N, 2) for input points ``original`` (N, 2).
+
+    ``params`` (default :class:`RK4Params`) with ``overrides`` gives alpha, beta, gamma,
+    radius, min_distance and fix_endpoints. Returns ``{"attract", "smooth", "repel",
+    "total"}``, each ``(N, 2)`` (with ``fix_endpoints`` the first and last rows of
+    ``total`` are zero), and ``"distance"`` (N,), the obstacle distance used (``inf`` beyond
+    ``radius``).
+    """
+    prm = (params or RK4Params()).replace(**overrides)
+    world = GridChecker(checker) if isinstance(checker, GridMap) else checker
+    p = np.asarray(path, float)
+    p0 = np.asarray(original, float)
+    attract = prm.alpha * (p0 - p)
+    smooth = np.zeros_like(p)
+    smooth[1:-1] = prm.beta * (p[:-2] + p[2:] - 2.0 * p[1:-1])
+    d, direction = world.repulsion(p, prm.radius)
+    repel = np.zeros_like(p)
+    near = d < prm.radius
+    de = np.maximum(d[near], prm.min_distance)
+    repel[near] = (prm.gamma * _repel_magnitude(de, prm.radius))[:, None] * direction[near]
+    total = attract + smooth + repel
+    if prm.fix_endpoints:
+        total[[0, -1]] = 0.0
+    return {"attract": attract, "smooth": smooth, "repel": repel, "total": total, "distance": d}
+
+
+# -- resampling ------------------------------------------------------------------------------
+def resample_path(path: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """Split every segment longer than ``spacing`` into equal pieces no longer than it.
+
+    Returns ``(points (M, 2), source (M,))`` where ``source[i]`` is the (fractional) index
+    along the input: vertex ``j`` of the input is ``source == j``. Input vertices are kept.
+    """
+    p = np.asarray(path, float)
+    seg = np.diff(p, axis=0)
+    length = np.hypot(seg[:, 0], seg[:, 1])
+    pieces = np.maximum(np.ceil(length / spacing - 1e-9), 1).astype(np.intp)
+    seg_id = np.repeat(np.arange(len(seg)), pieces)
+    first = np.cumsum(pieces) - pieces
+    t = (np.arange(len(seg_id)) - first[seg_id]) / pieces[seg_id]
+    out = np.empty((len(seg_id) + 1, 2))
+    out[:-1] = p[seg_id] + t[:, None] * seg[seg_id]
+    out[-1] = p[-1]
+    source = np.append(seg_id + t, len(p) - 1.0)
+    return out, source
+
+
+# -- the smoother ----------------------------------------------------------------------------
+def smooth_rk4(
+    path: np.ndarray,
+    grid_or_checker: GridMap | PathChecker,
+    params: RK4Params | None = None,
+    *,
+    margin: float = 0.0,
+    invalid_input: InvalidInput | str = InvalidInput.RAISE,
+    **overrides,
+) -> tuple[np.ndarray, RK4Report]:
+    """Smooth a path with the RK4 force field of the paper (eq. 6-9), keeping it valid.
+
+    Parameters
+    ----------
+    path
+        ``(N, 2)`` points, map coordinates (cells) when ``grid_or_checker`` is a grid.
+        Consecutive duplicate points are dropped first. Fewer than 3 distinct points (a
+        single segment) are returned unchanged (``report.passthrough`` says so); fewer than
+        2 points, NaN or infinite values raise :class:`~improved_astar.errors.ParameterError`.
+    grid_or_checker
+        A :class:`GridMap` (point robot, exact checks; ``margin`` applies) or any
+        :class:`~improved_astar.smoothing.checkers.PathChecker` (the OMPL stage's checker for
+        footprints, :class:`improved_astar.ompl.rk4_stage.SpaceInformationChecker`).
+    params
+        :class:`RK4Params` (default: the paper's gains and the documented choices).
+    **overrides
+        Fields of :class:`RK4Params` to change, e.g. ``gamma=0.0``.
+    margin
+        Clearance (cells, >= 0) a valid path keeps, for a grid; a checker has its own.
+    invalid_input
+        What to do when the input path itself is not valid (:class:`InvalidInput`):
+        ``"raise"`` (:class:`~improved_astar.errors.PlanningError`, default),
+        ``"passthrough"`` (return it unchanged, ``report.passthrough`` set) or ``"smooth"``
+        (smooth anyway: every segment of the result is valid, or lies on an invalid segment
+        of the input; so the result is never less valid than the input, and
+        ``report.valid`` says whether it is valid everywhere).
+
+    Returns
+    -------
+    smoothed : ndarray, shape (M, 2)
+        ``M >= N`` (resampled), same end points, collision-free as a polyline.
+    report : RK4Report
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from improved_astar import GridMap
+    >>> grid = GridMap(np.zeros((5, 5), bool))
+    >>> smoothed, report = smooth_rk4([[0.5, 0.5], [4.5, 0.5], [4.5, 4.5]], grid)
+    >>> smoothed[0].tolist(), smoothed[-1].tolist(), report.valid
+    ([0.5, 0.5], [4.5, 4.5], True)
+    """
+    t0 = time.perf_counter()
+    prm = (params or RK4Params()).replace(**overrides)
+    policy = choice(InvalidInput, invalid_input, "invalid_input")
+    world = (GridChecker(grid_or_checker, margin=margin) if isinstance(grid_or_checker, GridMap)
+             else grid_or_checker)
+    raw = _check_path(path)
+    report = RK4Report(input_points=len(raw))
+    keep = np.ones(len(raw), bool)
+    keep[1:] = np.any(np.diff(raw, axis=0) != 0, axis=1)
+    distinct = raw[keep]
+    if len(distinct) < 3:
+        report.passthrough = "fewer than 3 distinct points: a single segment is already smooth"
+        report.points = len(raw)
+        report.valid = bool(world.segments_valid(raw, np.zeros(len(raw)),
+                                                 np.arange(len(raw) - 1)).all())
+        report.time_s = time.perf_counter() - t0
+        return raw.copy(), report
+
+    p0, _ = resample_path(distinct, prm.spacing)
+    p = smooth_resampled(p0, world, prm, policy, report)
+    report.time_s = time.perf_counter() - t0
+    return (raw.copy() if report.passthrough else p), report
+
+
+def smooth_resampled(p0: np.ndarray, world: PathChecker, params: RK4Params,
+                     invalid_input: InvalidInput, report: RK4Report) -> np.ndarray:
+    """The smoother after resampling: input check, RK4 iterations and repair on ``p0``
+    ``(M, 2)``, ``M >= 3`` (``params.spacing`` is not used here); fills ``report``. The
+    OMPL stage calls this with its own resampling (it carries yaws along)."""
+    m = len(p0)
+    report.points = m
+    if invalid_input is InvalidInput.SMOOTH:
+        # Input segments are checked only where an output segment fails (the checks can be
+        # the expensive part with an OMPL validity checker); -1 = not checked.
+        input_ok = np.full(m - 1, -1, np.int8)
+        report.input_valid = None
+    else:
+        input_ok = world.segments_valid(p0, np.zeros(m), np.arange(m - 1)).astype(np.int8)
+        report.input_valid = bool(input_ok.all())
+        if not report.input_valid:
+            if invalid_input is InvalidInput.RAISE:
+                bad = int(np.flatnonzero(input_ok == 0)[0])
+                raise PlanningError(f"the input path is not collision-free (near point "
+                                    f"{p0[bad]}); invalid_input='passthrough' returns it "
+                                    "unchanged, 'smooth' smooths it without making it worse")
+            report.passthrough = "the input path is not collision-free"
+            report.valid = False
+            return p0
+    p = _integrate(p0, world, params, report)
+    return _repair(p, p0, input_ok, world, report, params.fix_endpoints)
+
+
+def _integrate(p0, world, params: RK4Params, report) -> np.ndarray:
+    """The RK4 iterations: compiled when the checker's repulsion is a grid's and
+    ``radius < 1`` (one loop, no per-call overhead; the numpy version is hundreds of small
+    array calls per iteration), else :func:`integrate_reference`. Both follow the same
+    trajectory (the tests compare them)."""
+    grid = getattr(world, "repulsion_grid", None)
+    if grid is None or params.radius >= 1.0:
+        return integrate_reference(p0, world, params, report)
+    return _integrate_compiled(p0, grid, params, report)
+
+
+def _integrate_compiled(p0, grid: GridChecker, params: RK4Params, report) -> np.ndarray:
+    from .._kernels.rk4 import rk4_integrate_grid
+
+    step = float(params.step)
+    p, iterations, change, min_step, changes, steps, diverged = rk4_integrate_grid(
+        np.ascontiguousarray(p0, float), grid.padded_occupancy(), bool(grid.border_is_obstacle),
+        float(params.alpha), float(params.beta), float(params.gamma), float(params.radius),
+        float(params.min_distance), step, int(params.max_iterations), float(params.threshold),
+        bool(params.fix_endpoints), _RK4_STABLE, _RK4_LIMIT, step * _MIN_STEP_FRACTION)
+    if diverged:
+        raise FloatingPointError("RK4 integration diverged; lower step or gamma")
+    report.iterations = int(iterations)
+    report.change_history = changes[:iterations].tolist()
+    report.step_history = steps[:iterations].tolist()
+    if iterations:
+        report.final_change = float(change)
+        report.converged = bool(change < params.threshold)
+    report.min_step = float(min_step) if math.isfinite(min_step) else math.nan
+    return p
+
+
+def integrate_reference(p0: np.ndarray, world: PathChecker, params: RK4Params,
+                        report: RK4Report) -> np.ndarray:
+    """The RK4 iterations in numpy, for any checker; fills ``report``'s iteration fields and
+    returns the integrated points ``(M, 2)``."""
+    alpha, beta, gamma = params.alpha, params.beta, params.gamma
+    radius, dmin = params.radius, params.min_distance
+    fixed = params.fix_endpoints
+    step, max_iterations, threshold = params.step, params.max_iterations, params.threshold
+    m = len(p0)
+    spring_stiffness = alpha + 4.0 * beta
+
+    def force(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. 7-9 and each point's stiffness bound (springs + |d/dd| of eq. 9)."""
+        f = alpha * (p0 - p)
+        f[1:-1] += beta * (p[:-2] + p[2:] - 2.0 * p[1:-1])
+        stiff = np.full(m, spring_stiffness)
+        if gamma == 0:
+            if fixed:
+                f[0] = 0.0
+                f[-1] = 0.0
+            return f, stiff
+        d, direction = world.repulsion(p, radius)
+        near = np.flatnonzero(d < radius)
+        if len(near):
+            de = np.maximum(d[near], dmin)
+            f[near] += (gamma * _repel_magnitude(de, radius))[:, None] * direction[near]
+            stiff[near] += gamma * np.abs(_repel_slope(de, radius))
+        if fixed:
+            f[0] = 0.0
+            f[-1] = 0.0
+        return f, stiff
+
+    def allowed(stiff: np.ndarray) -> float:
+        """Largest stable step for the whole path (one h for all points: eq. 6 as written)."""
+        return float(np.clip(_RK4_STABLE / stiff.max(), floor, step))
+
+    p = p0.copy()
+    min_step = math.inf
+    floor = step * _MIN_STEP_FRACTION
+    for it in range(max_iterations):
+        k1, stiff1 = force(p)
+        h = allowed(stiff1)
+        # Step control: the stages may carry points into stiffer places (closer to an
+        # obstacle) than where they start; retry with the step those places allow. The
+        # target 2.5 leaves 10 % to RK4's real limit (2.785) before a retry is needed.
+        for _attempt in range(8):
+            k2, s2 = force(p + 0.5 * h * k1)
+            k3, s3 = force(p + 0.5 * h * k2)
+            k4, s4 = force(p + h * k3)
+            worst = float(max(s2.max(), s3.max(), s4.max()))
+            if h * worst <= _RK4_LIMIT or h <= floor:
+                break
+            h = max(_RK4_STABLE / worst, floor)
+        delta = (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        p = p + delta
+        if not np.all(np.isfinite(p)):
+            raise FloatingPointError("RK4 integration diverged; lower step or gamma")
+        # change = step * the largest point velocity (the displacement an h = step would give).
+        change = float(np.sqrt(np.max(np.einsum("ij,ij->i", delta, delta)))) * (step / h)
+        report.change_history.append(change)
+        report.step_history.append(h)
+        report.iterations = it + 1
+        report.final_change = change
+        min_step = min(min_step, h)
+        if change < threshold:
+            report.converged = True
+            break
+    report.min_step = min_step if math.isfinite(min_step) else math.nan
+    return p
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """Maximal runs ``[start, stop)`` of True in a 1-D bool array."""
+    padded = np.concatenate([[False], mask, [False]])
+    edges = np.flatnonzero(np.diff(padded.astype(np.int8)))
+    return list(zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True))
+
+
+def _repair(p, p0, input_ok, world, report, fixed) -> np.ndarray:
+    m = len(p)
+    if fixed:  # exactly, not to round-off
+        p[0], p[-1] = p0[0], p0[-1]
+    # 1. The paper's correction: points inside obstacles -> linear interpolation between the
+    #    nearest valid points, by the input's arc length.
+    bad = ~world.points_valid(p)
+    bad[[0, -1]] = False  # end points are valid input points (or fixed)
+    if bad.any():
+        s0 = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p0, axis=0).T))])
+        for a, b in _runs(bad):
+            lo, hi = a - 1, b
+            t = (s0[a:b] - s0[lo]) / max(s0[hi] - s0[lo], 1e-300)
+            p[a:b] = p[lo] + t[:, None] * (p[hi] - p[lo])
+        report.interpolated = int(bad.sum())
+    # 2. Continuous check; pull invalid stretches back toward the input until valid.
+    smoothed = p.copy()
+    lam = np.ones(m)
+    taper = 3
+    cone = -np.abs(np.arange(-taper, taper + 1)) / (taper + 1.0)
+    check = np.arange(m - 1)
+    seg_ok = np.ones(m - 1, bool)
+    rounds = 0
+    while True:
+        current = p0 + lam[:, None] * (smoothed - p0)
+        seg_ok[check] = world.segments_valid(current, lam, check)
+        # Acceptable: valid, or exactly an (invalid) input segment - never worse than it.
+        on_input = (lam[:-1] == 0) & (lam[1:] == 0)
+        unknown = np.flatnonzero(~seg_ok & on_input & (input_ok < 0))
+        if len(unknown):
+            input_ok[unknown] = world.segments_valid(p0, np.zeros(m), unknown)
+        bad_seg = np.flatnonzero(~seg_ok & ~(on_input & (input_ok == 0)))
+        if len(bad_seg) == 0:
+            break
+        rounds += 1
+        target = lam.copy()
+        ends = np.unique(np.concatenate([bad_seg, bad_seg + 1]))
+        if rounds > _MAX_REPAIR_ROUNDS:
+            target[ends] = 0.0
+        else:
+            target[ends] *= 0.5
+        target[target < _LAM_FLOOR] = 0.0
+        # Taper: no point may keep more than its neighbour's lam plus a ramp (no kinks).
+        new_lam = np.minimum(lam, grey_erosion(target, structure=cone, mode="nearest"))
+        new_lam[new_lam < _LAM_FLOOR] = 0.0
+        changed = np.flatnonzero(new_lam != lam)
+        lam = new_lam
+        check = np.unique(np.clip(np.concatenate([changed - 1, changed]), 0, m - 2))
+    report.repair_rounds = rounds
+    moved = np.any(smoothed != p0, axis=1)
+    report.pulled_back = int(np.sum((lam > 0) & (lam < 1) & moved))
+    report.reverted = int(np.sum((lam == 0) & moved))
+    report.valid = bool(seg_ok.all())
+    if report.input_valid is None and np.any(input_ok == 0):
+        report.input_valid = False
+    report.blend = lam
+    return p0 + lam[:, None] * (smoothed - p0)
+
+
+def _check_path(path) -> np.ndarray:
+    p = np.array(path, dtype=float, copy=True)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ParameterError(f"path must have shape (N, 2), got {p.shape}")
+    if len(p) < 2:
+        raise ParameterError(f"path needs at least 2 points (start and goal), got {len(p)}")
+    if not np.all(np.isfinite(p)):
+        raise ParameterError("path contains NaN or infinite coordinates")
+    return p
+
+

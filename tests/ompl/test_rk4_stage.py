@@ -1,0 +1,174 @@
+"""The RK4 smoother as an OMPL path-simplifier stage: SE2 and R2, footprints, polygon worlds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from improved_astar.maps.grid import GridMap
+from improved_astar.ompl import collision, validity
+from improved_astar.ompl.rk4_stage import RK4Smoother
+from improved_astar.ompl.spaces import (
+    array_to_path,
+    make_space_information,
+    make_state,
+    path_to_array,
+)
+from improved_astar.search.plan import plan
+from tests.reference import dense_free
+from tests.worlds import maze, world_path
+
+
+@pytest.mark.parametrize("kind", ["r2", "se2"])
+def test_rk4_stage_modifies_the_path_in_place(kind):
+    grid = maze()
+    si = make_space_information(grid, kind=kind)
+    pts = world_path(grid)
+    path = array_to_path(si, pts)
+    smoother = RK4Smoother(si, grid=grid)
+    assert smoother.smooth(path) is True
+    out = path_to_array(path)
+    assert path.check()
+    np.testing.assert_allclose(out[[0, -1], :2], pts[[0, -1]])
+    assert smoother.last_report.valid and smoother.last_report.iterations > 0
+    assert path.length() < array_to_path(si, pts).length()
+    # Independent check of the positions on the grid, 0.01 cells apart.
+    assert dense_free(grid.to_map(out[:, :2]), grid)
+    if kind == "se2":  # interior yaw follows the tangent (central difference)
+        lam = smoother.last_report.blend
+        d = out[2:, :2] - out[:-2, :2]
+        tangent = np.arctan2(d[:, 1], d[:, 0])
+        err = np.angle(np.exp(1j * (out[1:-1, 2] - tangent)))
+        np.testing.assert_allclose(err[lam[1:-1] == 1.0], 0.0, atol=1e-9)
+
+
+def _fcl_fine_check(world, robot, out: np.ndarray, step: float = 0.01) -> None:
+    """Independent: pose the footprint with FCL every ``step`` metres / radians."""
+    posed = world.robot(robot)
+    for a, b in zip(out[:-1], out[1:], strict=True):
+        dyaw = np.angle(np.exp(1j * (b[2] - a[2])))
+        n = int(np.ceil(max(np.linalg.norm(b[:2] - a[:2]), abs(dyaw)) / step)) + 1
+        for t in np.linspace(0, 1, n):
+            xy = a[:2] + t * (b[:2] - a[:2])
+            assert not posed.collides(xy[0], xy[1], a[2] + t * dyaw)
+
+
+def _maze_with_rectangle(length, width):
+    """The test maze, its FCL world, a rectangle robot and an SE2 space checked with FCL."""
+    grid = maze(resolution=1.0)
+    world = collision.CollisionWorld.from_grid(grid)
+    robot = collision.Footprint.rectangle(length, width)
+    si = make_space_information(
+        grid, lambda si: validity.FCLValidityChecker(si, world, robot), kind="se2")
+    return grid, world, robot, si
+
+
+def test_rk4_stage_on_a_lattice_planner_path_with_rotations_in_place():
+    from ompl import geometric as og
+
+    from improved_astar.ompl.planner import ImprovedAStar
+
+    grid, world, robot, si = _maze_with_rectangle(1.2, 0.5)
+    ss = og.SimpleSetup(si)
+    ss.setPlanner(ImprovedAStar(si))
+    ss.setStartAndGoalStates(make_state(si, 2.5, 2.5, 0.0),
+                             make_state(si, 20.5, 20.5, 0.0))
+    assert ss.solve(10.0) and ss.haveExactSolutionPath()
+    path = og.PathGeometric(ss.getSolutionPath())
+    before = path_to_array(path)
+    still = np.all(np.diff(before[:, :2], axis=0) == 0, axis=1)
+    assert still.any(), "the lattice path should turn in place somewhere"
+    smoother = RK4Smoother(si, grid=grid)
+    assert smoother.smooth(path)
+    out = path_to_array(path)
+    assert smoother.last_report.valid and path.check()
+    assert path.length() < og.PathGeometric(ss.getSolutionPath()).length()
+    np.testing.assert_allclose(out[[0, -1]], before[[0, -1]], atol=1e-12)
+    _fcl_fine_check(world, robot, out)
+
+
+def test_rk4_stage_footprint_is_checked_by_the_validity_checker():
+    grid, world, robot, si = _maze_with_rectangle(0.8, 0.4)
+    path = array_to_path(si, world_path(grid))
+    smoother = RK4Smoother(si, grid=grid, invalid_input="passthrough")
+    changed = smoother.smooth(path)
+    rep = smoother.last_report
+    assert rep.input_valid, "the test path should be valid for this footprint"
+    assert changed and rep.valid
+    # Independent: pose the footprint with FCL every 0.01 cells along the result.
+    _fcl_fine_check(world, robot, path_to_array(path))
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), kind=st.sampled_from(["r2", "se2"]))
+def test_property_rk4_stage_on_random_maps(seed, kind):
+    rng = np.random.default_rng(seed)
+    occ = rng.random((16, 16)) < 0.25
+    occ[1, 1] = occ[14, 14] = False
+    grid = GridMap(occ, resolution=0.5, origin=(-3.0, 2.0))
+    res = plan(grid, (1, 1), (14, 14), method="improved")
+    assume(res.found)
+    si = make_space_information(grid, kind=kind)
+    pts = grid.to_world(res.path)
+    path = array_to_path(si, pts)
+    before = path_to_array(path)
+    smoother = RK4Smoother(si, grid=grid)
+    smoother.smooth(path)
+    out = path_to_array(path)
+    assert smoother.last_report.valid and path.check()
+    np.testing.assert_array_equal(out[[0, -1]], before[[0, -1]])  # yaw too (SE2)
+    assert dense_free(grid.to_map(out[:, :2]), grid)
+
+
+def test_rk4_stage_on_a_grid_uses_the_kernel_and_agrees_with_the_reference(monkeypatch):
+    from improved_astar.smoothing import rk4
+
+    grid = maze()
+    si = make_space_information(grid, kind="se2")
+    pts = world_path(grid)
+    smoother = RK4Smoother(si, grid=grid)
+    assert smoother.checker.repulsion_grid is smoother.checker.grid_checker
+    fast = array_to_path(si, pts)
+    assert smoother.smooth(fast)
+    # the same smoothing through the numpy reference
+    monkeypatch.setattr(rk4, "_integrate_compiled",
+                        lambda p0, grid, params, report: rk4.integrate_reference(
+                            p0, smoother.checker, params, report))
+    slow = array_to_path(si, pts)
+    assert smoother.smooth(slow)
+    np.testing.assert_allclose(path_to_array(fast), path_to_array(slow),
+                               atol=1e-9)
+    assert fast.check()
+
+
+def test_rk4_stage_passthrough_and_bad_parameters():
+    grid = GridMap(np.zeros((10, 10), bool))
+    si = make_space_information(grid, kind="r2")
+    short = array_to_path(si, np.array([[1.5, 1.5], [4.5, 4.5]]))
+    smoother = RK4Smoother(si, grid=grid)
+    assert smoother.smooth(short) is False and short.getStateCount() == 2
+    with pytest.raises(TypeError, match="alhpa"):
+        RK4Smoother(si, grid=grid, alhpa=0.1)
+    with pytest.raises(ValueError, match="gamma"):
+        RK4Smoother(si, grid=grid, gamma=-1)
+
+
+def test_rk4_stage_in_a_polygon_world_uses_exact_2d_repulsion():
+    import shapely
+
+    world = collision.CollisionWorld.from_polygons(
+        [shapely.box(4.0, 0.0, 5.0, 6.0)], bounds=[[0.0, 0.0], [10.0, 8.0]])
+    grid = GridMap(np.zeros((8, 10), bool))
+    si = make_space_information(
+        grid, lambda si: validity.FCLValidityChecker(si, world, collision.Footprint.point()),
+        kind="r2")
+    pts = np.array([[2.0, 2.0], [3.5, 6.5], [5.5, 6.5], [7.0, 2.0]])
+    path = array_to_path(si, pts)
+    smoother = RK4Smoother(si, world=world, radius=0.5)
+    assert smoother.checker.grid is None  # world units, shapely distances
+    d, direction = smoother.checker.repulsion(np.array([[3.8, 3.0], [4.5, 6.3]]), 0.5)
+    np.testing.assert_allclose(d, [0.2, 0.3])
+    np.testing.assert_allclose(direction, [[-1.0, 0.0], [0.0, 1.0]])
+    assert smoother.smooth(path) and path.check()

@@ -1,0 +1,114 @@
+"""OMPL spaces for grids, resolutions, and path conversions."""
+
+import math
+
+import numpy as np
+import pytest
+from ompl import base as ob
+from ompl import geometric as og
+
+from improved_astar.maps.grid import GridMap
+from improved_astar.ompl.spaces import (
+    array_to_path,
+    make_space,
+    make_space_information,
+    make_state,
+    path_to_array,
+    space_kind,
+)
+
+
+def test_make_space_bounds_are_the_world_extent():
+    grid = GridMap(np.zeros((6, 10), bool), resolution=0.5, origin=(2.0, -1.0))
+    for kind, cls in (("se2", ob.SE2StateSpace), ("r2", ob.RealVectorStateSpace)):
+        space = make_space(grid, kind)
+        assert isinstance(space, cls)
+        b = space.getBounds()
+        assert list(b.low) == [2.0, -1.0]
+        assert list(b.high) == [7.0, 2.0]
+    with pytest.raises(ValueError, match="kind"):
+        make_space(grid, "se3")
+
+
+def test_space_kind_rejects_other_spaces():
+    assert space_kind(ob.SE2StateSpace()) == "se2"
+    assert space_kind(ob.RealVectorStateSpace(2)) == "r2"
+    with pytest.raises(ValueError, match="unsupported state space"):
+        space_kind(ob.RealVectorStateSpace(3))
+
+
+def test_check_resolution_sees_a_single_cell_wall():
+    # A one-cell obstacle on a 200 x 200 map: OMPL's default resolution (1 % of the extent,
+    # ~2.8 cells) steps over it on this motion; the explicit quarter-cell step does not.
+    occ = np.zeros((200, 200), bool)
+    occ[100, 100] = True
+    grid = GridMap(occ)
+    si = make_space_information(grid, kind="r2")
+    step = si.getStateValidityCheckingResolution() * si.getStateSpace().getMaximumExtent()
+    assert step == pytest.approx(0.25)
+    a = make_state(si, 97.9, 100.5)
+    b = make_state(si, 103.9, 100.5)
+    assert si.isValid(a) and si.isValid(b)
+    assert not si.checkMotion(a, b)
+    si.setStateValidityCheckingResolution(0.01)
+    si.getStateSpace().setup()  # the segment length is recomputed only in setup()
+    assert si.checkMotion(a, b)  # the default-sized step misses the wall
+
+
+def test_se2_checks_rotations_by_yaw_step_not_by_the_map_size():
+    # One resolution fraction for all subspaces would check a 45-degree turn ~1400 times on
+    # a 1000 x 1000 map (the fraction of pi); our SO2 subspace gets its own fraction.
+    grid = GridMap(np.zeros((1000, 1000), bool))
+    si = make_space_information(grid)
+    space = si.getStateSpace()
+    a = make_state(si, 10.5, 10.5, 0.0)
+    assert space.validSegmentCount(a, make_state(si, 10.5, 10.5, math.pi / 4)) == 8
+    assert space.validSegmentCount(a, make_state(si, 11.5, 11.5, 0.0)) == 6  # 1.41 / 0.25
+    assert space.validSegmentCount(a, make_state(si, 11.5, 10.5, 0.3)) == 4  # 0.3 / (pi/32)
+    with pytest.raises(ValueError, match="yaw_step"):
+        make_space_information(grid, yaw_step=0.0)
+
+
+def test_default_checker_is_the_grid_point_robot():
+    occ = np.zeros((4, 5), bool)
+    occ[1, 3] = True
+    grid = GridMap(occ, resolution=2.0, origin=(-1.0, 0.0))
+    si = make_space_information(grid)
+    # cell (3, 1) spans world x in [5, 7), y in [2, 4)
+    assert not si.isValid(make_state(si, 6.0, 3.0))
+    assert si.isValid(make_state(si, 4.9, 3.0))
+    assert si.isValid(make_state(si, -0.5, 0.5))
+
+
+def test_path_round_trip_se2_yaw_along_motion():
+    grid = GridMap(np.zeros((10, 10), bool))
+    si = make_space_information(grid)
+    pts = np.array([[1.0, 1.0], [1.0, 1.0], [4.0, 1.0], [4.0, 5.0], [1.0, 2.0]])
+    path = array_to_path(si, pts)
+    assert isinstance(path, og.PathGeometric)
+    arr = path_to_array(path)
+    assert arr.shape == (5, 3)
+    np.testing.assert_allclose(arr[:, :2], pts)
+    back = math.atan2(-3.0, -3.0)
+    # repeated first point faces the first motion; the last state keeps the previous yaw
+    expected_yaw = [0.0, 0.0, math.pi / 2, back, back]
+    np.testing.assert_allclose(arr[:, 2], expected_yaw, atol=1e-12)
+    assert path.check()
+    # (N, 3) input keeps the given yaw, wrapped into [-pi, pi]
+    arr3 = path_to_array(array_to_path(si, [[1, 1, 3 * math.pi / 2], [2, 2, 0.25]]))
+    np.testing.assert_allclose(arr3[:, 2], [-math.pi / 2, 0.25], atol=1e-12)
+
+
+def test_path_round_trip_r2_and_bad_input():
+    grid = GridMap(np.zeros((10, 10), bool))
+    si = make_space_information(grid, kind="r2")
+    pts = np.array([[0.5, 0.5], [3.0, 7.25]])
+    arr = path_to_array(array_to_path(si, pts))
+    assert arr.shape == (2, 2)
+    np.testing.assert_allclose(arr, pts)
+    np.testing.assert_allclose(path_to_array(array_to_path(si, np.c_[pts, [1.0, 2.0]])), pts)
+    assert path_to_array(og.PathGeometric(si)).shape == (0, 2)
+    with pytest.raises(ValueError, match="shape"):
+        array_to_path(si, np.zeros((3, 4)))
+    with pytest.raises(ValueError, match="NaN"):
+        array_to_path(si, [[0.0, np.nan]])

@@ -1,0 +1,53 @@
+"""Paper mode equals a plain-Python reading of the paper's eq. 3-5."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from improved_astar.search.landmarks import landmarks_for
+from improved_astar.search.plan import plan
+from tests.reference import (
+    K_SWEEP,
+    assert_valid_grid_path,
+    paper_mode_reference,
+    random_free_pair,
+    random_grid,
+)
+
+
+# -- paper mode -----------------------------------------------------------------------------------
+def test_paper_mode_equals_plain_python_reading_of_eq_3_to_5():
+    rng = np.random.default_rng(11)
+    checked = 0
+    for _ in range(120):
+        grid = random_grid(rng, (4, 13))
+        pair = random_free_pair(rng, grid)
+        if pair is None:
+            continue
+        s, g = pair
+        for k in K_SWEEP:
+            for heuristic in ("octile", "euclidean", "landmarks"):
+                ref, closed = paper_mode_reference(grid.occupancy, s, g, k, heuristic,
+                                                   landmarks_for(grid))
+                r = plan(grid, s, g, method="improved", mode="paper", k=k, heuristic=heuristic)
+                assert r.found == (ref is not None)
+                if ref is None:
+                    continue
+                assert [tuple(c) for c in r.cells] == ref
+                assert r.expansions == closed
+                assert_valid_grid_path(grid, r.cells, s, g)
+                checked += 1
+    assert checked > 900
+
+
+def test_paper_mode_k0_is_basic_astar_length():
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        grid = random_grid(rng)
+        pair = random_free_pair(rng, grid)
+        if pair is None:
+            continue
+        a = plan(grid, *pair, method="improved", mode="paper", k=0.0)
+        b = plan(grid, *pair, method="astar")
+        assert a.found == b.found and (not a.found or a.length == pytest.approx(b.length))

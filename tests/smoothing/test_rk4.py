@@ -1,0 +1,324 @@
+"""RK4 smoother: eq. 6-9 against hand computation, equilibria, the validity guarantee (checked
+independently by dense sampling of the occupancy grid), the compiled loop against the numpy
+reference, and bad input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from improved_astar.maps.grid import GridMap
+from improved_astar.metrics import curvature_sign_changes
+from improved_astar.search.plan import plan
+from improved_astar.smoothing.checkers import GridChecker
+from improved_astar.smoothing.distance import path_is_free
+from improved_astar.smoothing.rk4 import RK4Params, force_terms, resample_path, smooth_rk4
+from tests.reference import dense_free
+
+
+def _empty(n: int = 40) -> GridMap:
+    return GridMap(np.zeros((n, n), bool))
+
+
+def _turns(path: np.ndarray) -> np.ndarray:
+    d = np.diff(path, axis=0)
+    heading = np.arctan2(d[:, 1], d[:, 0])
+    return np.angle(np.exp(1j * np.diff(heading)))
+
+
+# -- eq. 6-9 by hand --------------------------------------------------------------------------
+def test_one_rk4_step_matches_hand_computation():
+    # Middle point of (9,9)-(10,10)-(11,9), far from obstacles (r = 0.5): dy/dt = 0.1 (1 - y)
+    # + 0.3 (0 + 0 - 2 y) = 0.1 - 0.7 y in the frame y = Y - 9, x stays put by symmetry.
+    path = np.array([[9.0, 9.0], [10.0, 10.0], [11.0, 9.0]])
+    out, rep = smooth_rk4(path, _empty(), max_iterations=1, spacing=10.0)
+    f = lambda y: 0.1 - 0.7 * y  # noqa: E731
+    k1 = f(1.0)
+    k2 = f(1.0 + 0.5 * k1)
+    k3 = f(1.0 + 0.5 * k2)
+    k4 = f(1.0 + k3)
+    y1 = 1.0 + (k1 + 2 * k2 + 2 * k3 + k4) / 6.0
+    assert y1 == pytest.approx(0.569575, abs=1e-12)  # the number written out by hand
+    np.testing.assert_allclose(out, [[9.0, 9.0], [10.0, 9.0 + y1], [11.0, 9.0]], atol=1e-12)
+    assert rep.iterations == 1
+    assert rep.final_change == pytest.approx(1.0 - y1)
+    assert not rep.converged
+
+
+def test_force_terms_follow_their_formulas():
+    occ = np.zeros((10, 10), bool)
+    occ[:, 5] = True  # wall x in [5, 6]
+    grid = GridMap(occ)
+    p0 = np.array([[1.0, 2.0], [2.0, 3.0], [4.7, 4.0], [3.0, 6.0]])
+    p = p0 + np.array([[0.0, 0.0], [0.2, -0.1], [0.0, 0.0], [0.0, 0.0]])
+    f = force_terms(p, p0, grid, alpha=0.1, beta=0.3, gamma=0.6, radius=0.5)
+    np.testing.assert_allclose(f["attract"], 0.1 * (p0 - p))
+    np.testing.assert_allclose(f["smooth"][1], 0.3 * (p[0] + p[2] - 2 * p[1]))
+    np.testing.assert_allclose(f["smooth"][2], 0.3 * (p[1] + p[3] - 2 * p[2]))
+    # Point 2 is 0.3 from the wall: gamma (1/d - 1/r) / d^2 pointing -x; the others feel none.
+    d = 0.3
+    np.testing.assert_allclose(f["repel"][2], [-0.6 * (1 / d - 1 / 0.5) / d**2, 0.0])
+    np.testing.assert_allclose(f["repel"][[0, 1, 3]], 0.0)
+    assert f["distance"][2] == pytest.approx(0.3)
+    np.testing.assert_allclose(f["total"][[0, -1]], 0.0)  # fixed end points
+    np.testing.assert_allclose(f["total"][1:-1], (f["attract"] + f["smooth"] + f["repel"])[1:-1])
+
+
+def test_straight_path_in_free_space_is_a_fixed_point():
+    path = np.column_stack([np.linspace(5, 30, 26), np.linspace(8, 20, 26)])
+    out, rep = smooth_rk4(path, _empty())
+    np.testing.assert_allclose(out, resample_path(path, 1.0)[0], atol=1e-12)
+    assert len(out) == 51  # each 1.1-cell segment split in two
+    assert rep.converged and rep.iterations == 1 and rep.final_change < 1e-12
+
+
+def test_free_space_converges_to_the_spring_equilibrium():
+    # Zigzag far from every obstacle: F = alpha (P0 - P) + beta L P, fixed ends, so the
+    # equilibrium solves (alpha I - beta L) P = alpha P0 on the interior.
+    n = 12
+    p0 = np.column_stack([10.0 + np.arange(n), 15.0 + (np.arange(n) % 2)])
+    out, rep = smooth_rk4(p0, _empty(), spacing=10.0, max_iterations=5000, threshold=1e-12)
+    assert rep.converged
+    alpha, beta = 0.1, 0.3
+    k = n - 2
+    a = (alpha + 2 * beta) * np.eye(k) - beta * (np.eye(k, k=1) + np.eye(k, k=-1))
+    rhs = alpha * p0[1:-1].copy()
+    rhs[0] += beta * p0[0]
+    rhs[-1] += beta * p0[-1]
+    expected = np.linalg.solve(a, rhs)
+    np.testing.assert_allclose(out[1:-1], expected, atol=1e-9)
+    np.testing.assert_array_equal(out[[0, -1]], p0[[0, -1]])
+
+
+def test_resample_keeps_vertices_and_bounds_spacing():
+    path = np.array([[0.5, 0.5], [3.5, 0.5], [3.5, 1.0], [5.5, 3.0]])
+    pts, source = resample_path(path, 1.0)
+    assert np.all(np.hypot(*np.diff(pts, axis=0).T) <= 1.0 + 1e-12)
+    np.testing.assert_array_equal(pts[np.isin(source, [0, 1, 2, 3])], path)
+
+
+# -- the guarantee ------------------------------------------------------------------------------
+def _corner_map() -> tuple[GridMap, np.ndarray]:
+    occ = np.zeros((12, 12), bool)
+    occ[0:7, 4:8] = True  # a block the path must go around
+    grid = GridMap(occ)
+    res = plan(grid, (1, 1), (10, 1), method="astar")
+    assert res.found
+    return grid, res.path
+
+
+def test_springs_alone_would_cut_the_corner_and_the_repair_prevents_it():
+    grid, path = _corner_map()
+    # No repulsion and strong springs: the raw RK4 result crosses the block.
+    out, rep = smooth_rk4(path, grid, gamma=0.0, beta=0.5, alpha=0.01, max_iterations=300)
+    assert rep.interpolated + rep.pulled_back + rep.reverted > 0
+    assert rep.valid and path_is_free(out, grid) and dense_free(out, grid)
+    np.testing.assert_array_equal(out[[0, -1]], path[[0, -1]])
+    assert np.sum(np.hypot(*np.diff(out, axis=0).T)) < np.sum(np.hypot(*np.diff(path, axis=0).T))
+
+
+def test_default_smoothing_shortens_and_keeps_clear():
+    grid, path = _corner_map()
+    out, rep = smooth_rk4(path, grid)
+    assert rep.valid and dense_free(out, grid)
+    assert np.abs(_turns(out)).max() < np.abs(_turns(path)).max()
+    out_m, rep_m = smooth_rk4(path, grid, margin=0.3)
+    assert path_is_free(out_m, grid, margin=0.3)
+
+
+def _inflections(path: np.ndarray, tol: float = 1e-3) -> int:
+    """Sign changes of the turning direction, ignoring turns below ``tol`` radians."""
+    return curvature_sign_changes(path, tol)
+
+
+def _key_waypoints(path: np.ndarray) -> int:
+    return int(np.sum(np.abs(_turns(path)) > 1e-9))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), density=st.floats(0.0, 0.35),
+       size=st.integers(8, 28), method=st.sampled_from(["astar", "improved"]))
+def test_property_random_maps_and_paths(seed, density, size, method):
+    rng = np.random.default_rng(seed)
+    occ = rng.random((size, size)) < density
+    free = np.argwhere(~occ)
+    assume(len(free) >= 2)
+    (sy, sx), (gy, gx) = free[rng.choice(len(free), 2, replace=False)]
+    grid = GridMap(occ)
+    res = plan(grid, (int(sx), int(sy)), (int(gx), int(gy)), method=method)
+    assume(res.found and len(res.path) >= 3)
+    out, rep = smooth_rk4(res.path, grid)
+    assert rep.valid
+    assert dense_free(out, grid)
+    assert path_is_free(out, grid)
+    np.testing.assert_array_equal(out[0], res.path[0])
+    np.testing.assert_array_equal(out[-1], res.path[-1])
+    assert _inflections(out) <= _key_waypoints(res.path)
+
+
+# -- compiled integration against the numpy reference -------------------------------------------
+def _random_case(seed: int):
+    """A random map, an A* path on it (resampled) shaken so that stage points land inside
+    obstacles and beyond the map border, and random smoother parameters."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(8, 24))
+    occ = rng.random((n, n)) < rng.uniform(0.05, 0.35)
+    occ[1, 1] = occ[n - 2, n - 2] = False
+    grid = GridMap(occ)
+    res = plan(grid, (1, 1), (n - 2, n - 2), method=("astar", "improved", "theta*")[seed % 3])
+    p0 = resample_path(res.path if res.found else np.array([[0.5, 0.5], [n / 2, 0.3],
+                                                             [n - 0.5, n - 0.5]]), 1.0)[0]
+    if seed % 2:
+        p0 = p0 + rng.normal(0.0, 0.3, p0.shape)
+        p0[1:3] -= 1.8  # beyond the map's lower-left border
+    params = RK4Params(alpha=float(rng.choice([0.1, 0.3])), beta=float(rng.choice([0.3, 0.1])),
+                       gamma=float(rng.choice([0.6, 0.0, 2.0])),
+                       radius=float(rng.choice([0.5, 0.3, 0.9])), min_distance=0.05,
+                       fix_endpoints=bool(seed % 5))
+    return grid, p0, params, bool(seed % 4 != 1)
+
+
+def _on_free_square(e: np.ndarray, grid: GridMap, border: bool) -> np.ndarray:
+    """(N,) whether each point lies in (or on the boundary of) some free cell square."""
+    ok = np.zeros(len(e), bool)
+    for ox in (-1e-9, 1e-9):
+        for oy in (-1e-9, 1e-9):
+            cx, cy = np.floor(e[:, 0] + ox).astype(int), np.floor(e[:, 1] + oy).astype(int)
+            inside = (cx >= 0) & (cy >= 0) & (cx < grid.width) & (cy < grid.height)
+            free = np.full(len(e), not border)
+            free[inside] = ~grid.occupancy[cy[inside], cx[inside]]
+            ok |= free
+    return ok
+
+
+def test_compiled_repulsion_matches_the_distance_field():
+    from improved_astar._kernels.rk4 import _rk4_force
+
+    rng = np.random.default_rng(7)
+    occ = rng.random((15, 12)) < 0.3
+    grid = GridMap(occ)
+    # Anywhere in and around the map, plus points on cell edges (exact zeros of eq. 9's d).
+    pts = rng.uniform(-1.5, 13.5, (3000, 2))
+    on_edge = np.zeros(len(pts), bool)
+    on_edge[::7] = on_edge[1::7] = True
+    pts[::7, 0] = np.round(pts[::7, 0])
+    pts[1::7, 1] = np.round(pts[1::7, 1])
+    for border in (True, False):
+        checker = GridChecker(grid, border_is_obstacle=border)
+        for radius in (0.5, 0.95):
+            ref = force_terms(pts, pts, checker, alpha=0.0, beta=0.0, gamma=0.6, radius=radius,
+                              fix_endpoints=False)
+            out = np.empty_like(pts)
+            worst = _rk4_force(pts, pts, out, checker.padded_occupancy(), border, 0.0, 0.0, 0.6,
+                               radius, 0.05, False)
+            d = ref["distance"]
+            np.testing.assert_allclose(np.hypot(*out.T), np.hypot(*ref["repel"].T), rtol=1e-12)
+            # Same nearest obstacle point (outside) / way out (inside), except that inside an
+            # obstacle, on a cell edge, two ways out can tie (the two may pick either).
+            same = ~(on_edge & (d == 0))
+            np.testing.assert_allclose(out[same], ref["repel"][same], rtol=1e-12, atol=1e-9)
+            inside = d == 0
+            depth = -checker.field.signed_distance(pts[inside])[0]
+            exit_point = pts[inside] + depth[:, None] * out[inside] / np.hypot(*out[inside].T)[
+                :, None].clip(1e-300)
+            assert _on_free_square(exit_point, grid, border).all()
+            de = np.maximum(d[d < radius], 0.05)
+            expect = 0.6 * np.abs(-3.0 / de**4 + 2.0 / (radius * de**3)).max()
+            assert worst == pytest.approx(expect, rel=1e-12)
+            assert inside.sum() > 100 and (d < radius).sum() > inside.sum()
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_compiled_integration_matches_numpy_reference(seed):
+    from improved_astar.smoothing.rk4 import RK4Report, _integrate_compiled, integrate_reference
+
+    grid, p0, params, border = _random_case(seed)
+    checker = GridChecker(grid, border_is_obstacle=border)
+    ref, got = RK4Report(), RK4Report()
+    a = integrate_reference(p0, checker, params, ref)
+    b = _integrate_compiled(p0, checker, params, got)
+    np.testing.assert_allclose(b, a, rtol=0, atol=1e-9)
+    assert got.iterations == ref.iterations > 0
+    assert got.converged == ref.converged
+    assert got.final_change == pytest.approx(ref.final_change, rel=1e-9, abs=1e-12)
+    assert got.min_step == pytest.approx(ref.min_step, rel=1e-9)
+    np.testing.assert_allclose(got.step_history, ref.step_history, rtol=1e-9)
+    np.testing.assert_allclose(got.change_history, ref.change_history, rtol=1e-9, atol=1e-12)
+
+
+def test_smooth_rk4_uses_the_kernel_and_agrees_end_to_end(monkeypatch):
+    from improved_astar.smoothing import rk4
+
+    grid, path = _corner_map()
+    calls = []
+    compiled = rk4._integrate_compiled
+    monkeypatch.setattr(rk4, "_integrate_compiled", lambda *a: calls.append(1) or compiled(*a))
+    fast, rep_fast = smooth_rk4(path, grid)
+    assert calls  # a grid's repulsion with r < 1 runs compiled
+    smooth_rk4(path, grid, radius=1.0)
+    assert len(calls) == 1  # the 3 x 3 rule needs r < 1
+    assert GridChecker(grid).repulsion_grid is not None
+
+    class OwnRepulsion(GridChecker):  # a checker that is not the grid's field: numpy
+        def repulsion(self, points, radius):
+            return super().repulsion(points, radius)
+
+    assert OwnRepulsion(grid).repulsion_grid is None
+    slow, rep_slow = smooth_rk4(path, OwnRepulsion(grid))
+    assert len(calls) == 1
+    np.testing.assert_allclose(fast, slow, atol=1e-9)
+    assert rep_fast.iterations == rep_slow.iterations and rep_fast.valid and rep_slow.valid
+
+
+# -- bad input ----------------------------------------------------------------------------------
+def test_bad_paths():
+    grid = _empty(10)
+    with pytest.raises(ValueError, match="at least 2"):
+        smooth_rk4(np.array([[1.0, 1.0]]), grid)
+    with pytest.raises(ValueError, match="shape"):
+        smooth_rk4(np.zeros((4, 3)), grid)
+    with pytest.raises(ValueError, match="NaN"):
+        smooth_rk4(np.array([[1.0, 1.0], [np.nan, 2.0], [3.0, 3.0]]), grid)
+    # Two points (or three with a duplicate): one segment, returned unchanged.
+    two = np.array([[1.5, 1.5], [5.5, 2.5]])
+    for p in (two, np.array([two[0], two[0], two[1]])):
+        out, rep = smooth_rk4(p, grid)
+        np.testing.assert_array_equal(out, p)
+        assert rep.passthrough and "fewer than 3" in rep.passthrough
+    # Duplicates elsewhere are dropped: same result as without them.
+    zig = np.array([[1.5, 1.5], [2.5, 2.5], [3.5, 2.5], [4.5, 3.5], [5.5, 3.5]])
+    dup = np.insert(zig, [1, 3, 3], zig[[1, 3, 3]], axis=0)
+    np.testing.assert_allclose(smooth_rk4(dup, grid)[0], smooth_rk4(zig, grid)[0])
+
+
+def test_invalid_input_path():
+    occ = np.zeros((10, 10), bool)
+    occ[4, 4] = True
+    grid = GridMap(occ)
+    through = np.array([[1.5, 4.5], [3.5, 4.5], [6.5, 4.5], [8.5, 5.5]])  # crosses (4, 4)
+    with pytest.raises(ValueError, match="not collision-free"):
+        smooth_rk4(through, grid)
+    out, rep = smooth_rk4(through, grid, invalid_input="passthrough")
+    np.testing.assert_array_equal(out, through)
+    assert rep.passthrough and not rep.valid and not rep.input_valid
+    # "smooth": every output segment is valid or an unchanged invalid input segment.
+    out, rep = smooth_rk4(through, grid, invalid_input="smooth")
+    p0, _ = resample_path(through, 1.0)
+    ok = np.array([path_is_free(seg, grid) for seg in zip(out[:-1], out[1:], strict=True)])
+    on_input = np.all(out[:-1] == p0[:-1], axis=1) & np.all(out[1:] == p0[1:], axis=1)
+    assert np.all(ok | on_input)
+    assert rep.input_valid is not True  # checked lazily: False or None (not needed)
+
+
+@pytest.mark.parametrize("name, value", [
+    ("alpha", -0.1), ("beta", math.nan), ("gamma", -1.0), ("radius", 0.0), ("step", -1.0),
+    ("spacing", 0.0), ("threshold", -0.01), ("max_iterations", -1), ("max_iterations", 2.5),
+    ("min_distance", 0.6), ("margin", -0.2), ("invalid_input", "ignore"),
+])
+def test_parameters_out_of_range(name, value):
+    with pytest.raises(ValueError, match=name):
+        smooth_rk4(np.array([[1.5, 1.5], [2.5, 2.5], [3.5, 2.5]]), _empty(10), **{name: value})
