@@ -117,6 +117,8 @@ def main(argv=None) -> int:
     parser.add_argument("--simplify-time", type=float, default=0.5, help="simplifier time [s]")
     parser.add_argument("--plot", type=Path, default=Path("out/ompl_drop_in.png"))
     parser.add_argument("--seed", type=int, default=1, help="OMPL random seed (> 0)")
+    parser.add_argument("--planners", nargs="+", choices=("rrtstar", "prm", "improved"),
+                        default=["rrtstar", "prm", "improved"], help="which planners to compare")
     args = parser.parse_args(argv)
 
     ou.setLogLevel(ou.LOG_WARN)
@@ -134,9 +136,9 @@ def main(argv=None) -> int:
     layers, height, width = improved.layers.shape
     print(f"ImprovedAStar: lattice occupancy ({layers} headings x {width} x {height} cells) "
           f"precomputed in {time.perf_counter() - t0:.2f} s, not included in its time below")
-    rows = []
-    for planner in (rrtstar, og.PRM(si), improved):
-        rows.append(plan(si, planner, start, goal, args.time, args.simplify_time))
+    chosen = {"rrtstar": rrtstar, "prm": og.PRM(si), "improved": improved}
+    rows = [plan(si, chosen[name], start, goal, args.time, args.simplify_time)
+            for name in args.planners]
 
     print(f"{'planner':<34}{'status':<16}{'time s':>8}{'raw len':>9}{'len':>8}{'xy m':>7}"
           f"{'states':>7}{'clear m':>8}  valid")

@@ -99,3 +99,31 @@ def test_demo_runs_on_the_paper_maps(tmp_path):
     assert r.stderr == ""
     for name in ("single_obstacle", "narrow_channel", "random20", "random30"):
         assert name in r.stdout and (tmp_path / f"{name}.png").is_file()
+
+
+def test_only_the_users_errors_are_one_line(monkeypatch, capsys):
+    # The user's input: one line, exit 2 (a PlanningError from the search here) ...
+    assert main(["plan", MAP, "--start", "0", "0", "--goal", "6", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "goal (6, 0) is on an obstacle" in err
+    # ... while a bug inside the library is not dressed up as a user error: it propagates.
+    from improved_astar import cli
+
+    def broken(*args, **kwargs):
+        raise ValueError("an internal bug")
+
+    monkeypatch.setattr(cli, "plan", broken)
+    with pytest.raises(ValueError, match="an internal bug"):
+        main(["plan", MAP, "--start", "0", "0", "--goal", "19", "19"])
+
+
+def test_the_options_offered_are_the_searchs_own():
+    from improved_astar.cli import build_parser
+    from improved_astar.search.options import Diagonal, Heuristic, Method, Mode, SearchOptions
+
+    plan_parser = build_parser()._subparsers._group_actions[0].choices["plan"]
+    actions = {a.dest: a for a in plan_parser._actions}
+    for dest, kind in (("method", Method), ("mode", Mode), ("diagonal", Diagonal),
+                       ("heuristic", Heuristic)):
+        assert tuple(actions[dest].choices) == kind.values()
+    assert actions["k"].default == SearchOptions().k == 2.0

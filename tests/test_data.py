@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
 import pytest
 
 from improved_astar.maps.readers import load_map
@@ -21,3 +27,53 @@ def test_paper_maps_ship_with_start_and_goal():
         assert g.is_free(*p.start) and g.is_free(*p.goal)
     assert load_map(PAPER_MAPS / "random20.yaml").obstacle_ratio == pytest.approx(0.20)
     assert load_map(PAPER_MAPS / "random30.yaml").obstacle_ratio == pytest.approx(0.30)
+
+
+REPO = PAPER_MAPS.parents[1]
+SHIPPED = REPO / "src" / "improved_astar" / "data"
+# the repository's user-facing copies, and the package's: what a test keeps identical
+COPIES = {REPO / "planners": SHIPPED / "planners", PAPER_MAPS: SHIPPED / "maps"}
+
+
+def _data_files(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*"))
+            if p.is_file() and p.suffix in (".toml", ".yaml", ".pgm", ".scen")}
+
+
+@pytest.mark.parametrize("source", sorted(COPIES), ids=lambda p: p.name)
+def test_the_packaged_copies_equal_the_repositorys(source):
+    packaged = COPIES[source]
+    assert _data_files(packaged) == _data_files(source), (
+        f"{packaged} differs from {source}: after editing {source}, copy it over "
+        f"(cp -r {source.relative_to(REPO)}/. {packaged.relative_to(REPO)}/)")
+    assert len(_data_files(source)) >= 9
+
+
+@pytest.mark.slow
+def test_a_built_wheel_finds_its_data_from_any_directory(tmp_path):
+    """What a normal install (``pip install .``) gives: the wheel, unpacked away from the
+    repository, run from an empty directory."""
+    built = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w",
+                            str(tmp_path / "dist"), str(REPO)],
+                           capture_output=True, text=True, timeout=600)
+    assert built.returncode == 0, built.stderr
+    [wheel] = (tmp_path / "dist").glob("improved_astar-*.whl")
+    site = tmp_path / "site"
+    with zipfile.ZipFile(wheel) as zf:
+        names = set(zf.namelist())
+        assert {"improved_astar/data/maps/paper.scen", "improved_astar/data/planners/astar.toml",
+                "improved_astar/data/planners/pipelines/rk4.toml"} <= names
+        zf.extractall(site)
+    empty = tmp_path / "elsewhere"
+    empty.mkdir()
+    env = {"PYTHONPATH": str(site), "PATH": os.environ.get("PATH", "")}
+    listed = subprocess.run([sys.executable, "-m", "improved_astar.bench", "--list"], cwd=empty,
+                            capture_output=True, text=True, timeout=300, env=env)
+    assert listed.returncode == 0, listed.stderr
+    assert "improved_k2_exact" in listed.stdout and "reduceVertices+rk4" in listed.stdout
+    code = ("from improved_astar.bench.problems import expand_specs, load_problem; "
+            "print([load_problem(s).grid.shape for s in expand_specs(['paper'])])")
+    loaded = subprocess.run([sys.executable, "-c", code], cwd=empty, capture_output=True,
+                            text=True, timeout=300, env=env)
+    assert loaded.returncode == 0, loaded.stderr
+    assert loaded.stdout.strip() == str([(20, 20)] * 4)

@@ -50,7 +50,7 @@ _LAZY = {
     # OMPL: spaces and conversions
     "array_to_path": "ompl.spaces",
     "make_space": "ompl.spaces",
-    "make_space_information": "ompl.spaces",
+    "make_space_information": "ompl.space_information",
     "path_to_array": "ompl.spaces",
     # OMPL: collision world and validity (FCL)
     "CollisionWorld": "ompl.collision",

@@ -101,7 +101,8 @@ def _smooth_results(grid: GridMap, results, stages: list[str]) -> list[tuple[str
     """Each found path after the ``--smooth`` stages (point robot on the grid, through OMPL):
     ``(label, (M, 2) map points, metrics)``."""
     from .ompl.pipelines import simplify_path
-    from .ompl.spaces import array_to_path, make_space_information, path_to_array
+    from .ompl.space_information import make_space_information
+    from .ompl.spaces import array_to_path, path_to_array
 
     si = make_space_information(grid, kind="r2")
     out = []

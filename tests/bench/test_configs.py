@@ -1,5 +1,6 @@
 """planners/*.toml: every shipped file loads; bad files get errors naming the file and key."""
 
+import re
 from pathlib import Path
 
 import pytest
@@ -120,3 +121,41 @@ def test_ompl_setter_names():
     assert ompl_setter("range") == "setRange"
     assert ompl_setter("goal_bias") == "setGoalBias"
     assert ompl_setter("max_nearest_neighbors") == "setMaxNearestNeighbors"
+
+
+def test_a_sweep_is_one_file_with_a_matrix(tmp_path):
+    write(tmp_path, "sweep.toml", 'description = "k = {k}, {mode}"\ntype = "grid"\n'
+                                  'name = "imp_k{k}_{mode}"\n[params]\nmethod = "improved"\n'
+                                  '[matrix]\nk = [0.0, 0.5, 2.0]\nmode = ["exact", "paper"]\n')
+    configs = load_planners(tmp_path)
+    assert [c.name for c in configs] == ["imp_k0_exact", "imp_k0_paper", "imp_k0.5_exact",
+                                         "imp_k0.5_paper", "imp_k2_exact", "imp_k2_paper"]
+    c = configs[3]
+    assert c.params == {"method": "improved", "k": 0.5, "mode": "paper"}
+    assert c.description == "k = 0.5, paper" and c.source.endswith("sweep.toml")
+    assert [c.name for c in load_planners(tmp_path, ["imp_k2_paper"])] == ["imp_k2_paper"]
+    with pytest.raises(ConfigError, match="a sweep of 6"):
+        load_planner(tmp_path / "sweep.toml")
+
+
+@pytest.mark.parametrize("text, key, words", [
+    ('type = "grid"\nname = "x"\n', "name", "only used with a [matrix]"),
+    ('type = "grid"\n[matrix]\nk = [1.0]\n', "name", "missing: a template"),
+    ('type = "grid"\nname = "x_{k}"\n[matrix]\nk = []\n', "matrix", "non-empty lists"),
+    ('type = "grid"\nname = "x_{k}"\n[matrix]\nk = [1.0]\nmode = ["paper"]\n', "name",
+     "missing mode"),
+    ('type = "grid"\nname = "x"\n[matrix]\nk = [1.0, 2.0]\n', "name", "every matrix key"),
+    ('type = "grid"\nname = "x_{k}"\n[matrix]\nk = [-1.0]\n', "params.k", "bad value -1.0"),
+    ('type = "grid"\nname = "x {k}"\n[matrix]\nk = [1.0]\n', "name", "not a valid"),
+])
+def test_bad_sweeps_name_the_file_and_key(tmp_path, text, key, words):
+    p = write(tmp_path, "sweep.toml", text)
+    with pytest.raises(ConfigError, match=re.escape(f"{p}: {key}") + ".*" + re.escape(words)):
+        load_planners(tmp_path)
+
+
+def test_one_name_is_one_configuration(tmp_path):
+    write(tmp_path, "a.toml", 'type = "grid"\nname = "b_{k}"\n[matrix]\nk = [1.0]\n')
+    write(tmp_path, "b_1.toml", 'type = "grid"\n')
+    with pytest.raises(ConfigError, match="'b_1' is also defined in"):
+        load_planners(tmp_path)

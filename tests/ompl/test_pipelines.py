@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 from improved_astar.ompl.pipelines import STAGES, simplify_path
-from improved_astar.ompl.spaces import array_to_path, make_space_information
+from improved_astar.ompl.space_information import make_space_information
+from improved_astar.ompl.spaces import array_to_path
 from tests.worlds import maze, world_path
 
 

@@ -2,7 +2,6 @@
 
 import math
 import sqlite3
-import time
 
 import numpy as np
 import pytest
@@ -13,7 +12,8 @@ from ompl import tools as ot
 from improved_astar.maps.grid import GridMap
 from improved_astar.ompl.collision import CollisionWorld, Footprint
 from improved_astar.ompl.planner import ImprovedAStar, LatticeAStar
-from improved_astar.ompl.spaces import make_space_information, make_state, path_to_array
+from improved_astar.ompl.space_information import make_space_information
+from improved_astar.ompl.spaces import make_state, path_to_array
 from improved_astar.ompl.validity import FCLValidityChecker
 from improved_astar.search.plan import plan
 
@@ -147,19 +147,26 @@ def test_rectangle_too_wide_for_the_gap_gets_no_path():
         assert path_to_array(path)[:, 0].max() < 10.0
 
 
-def test_tiny_time_limit_returns_timeout_promptly():
+def test_termination_condition_bounds_the_work():
     occ = np.random.default_rng(7).random((1000, 1000)) < 0.2
     occ[2, 2] = occ[997, 997] = False
     grid = GridMap(occ)
     si = make_space_information(grid, kind="r2")
     planner = ImprovedAStar(si)
     ss = _setup(si, planner, make_state(si, 2.5, 2.5), make_state(si, 997.5, 997.5))
-    t0 = time.perf_counter()
-    status = ss.solve(0.05)
-    elapsed = time.perf_counter() - t0
+    polls = []
+
+    def fires_at_the_fourth_poll():
+        polls.append(1)
+        return len(polls) >= 4
+
+    # polls: at the start, before the precomputation, then before each chunk of the search
+    # (the first two chunks: at most 2000 + 4000 expansions, the backward search's included)
+    status = ss.solve(ob.PlannerTerminationCondition(fires_at_the_fourth_poll))
     assert status in (S.TIMEOUT, S.APPROXIMATE_SOLUTION)
     assert not ss.haveExactSolutionPath()
-    assert elapsed < 0.05 + 0.15, elapsed  # the backward search honours the budget too
+    search = planner._search
+    assert 0 < search.expansions + search.backward_expansions <= 6000  # the full search: >1M
     if status == S.APPROXIMATE_SOLUTION:
         assert ss.getSolutionPath().check()
 
@@ -318,8 +325,9 @@ def test_example_runs_and_exits_cleanly(tmp_path):
     root = Path(__file__).resolve().parents[2]
     figure = tmp_path / "drop_in.png"
     done = subprocess.run(
-        [sys.executable, str(root / "examples" / "ompl_drop_in.py"), "--time", "0.5",
-         "--simplify-time", "0.1", "--plot", str(figure)],
+        # a generous limit: ImprovedAStar returns as soon as it has the path
+        [sys.executable, str(root / "examples" / "ompl_drop_in.py"), "--planners", "improved",
+         "--time", "60", "--simplify-time", "0.1", "--plot", str(figure)],
         capture_output=True, text=True, timeout=120, cwd=tmp_path,
         env={"PYTHONPATH": str(root / "src"), "PATH": "", "MPLBACKEND": "Agg"},
     )

@@ -10,9 +10,9 @@ from hypothesis import strategies as st
 from improved_astar.maps.grid import GridMap
 from improved_astar.ompl import collision, validity
 from improved_astar.ompl.rk4_stage import RK4Smoother
+from improved_astar.ompl.space_information import make_space_information
 from improved_astar.ompl.spaces import (
     array_to_path,
-    make_space_information,
     make_state,
     path_to_array,
 )

@@ -9,7 +9,8 @@ from ompl import geometric as og
 
 from improved_astar.maps.grid import GridMap
 from improved_astar.ompl.collision import CollisionWorld, Footprint
-from improved_astar.ompl.spaces import make_space_information, make_state
+from improved_astar.ompl.space_information import make_space_information
+from improved_astar.ompl.spaces import make_state
 from improved_astar.ompl.validity import FCLValidityChecker
 
 

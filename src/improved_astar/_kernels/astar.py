@@ -17,6 +17,7 @@ from .grid import (
     UNSEEN,
     diag_ok,
     estimate,
+    new_search,
     trace,
 )
 from .heap import pop, pop_keyed, push, push_keyed
@@ -36,17 +37,12 @@ def astar_cells(free, wp, start, goal, corner_cutting, heuristic, lm=None, lmg=N
 @njit(cache=True)
 def _astar_cells(free, wp, start, goal, corner_cutting, heuristic, lm, lmg):
     n = free.shape[0]
-    state = np.zeros(n, np.uint8)
-    g = np.empty(n, np.float64)
-    parent = np.empty(n, np.int64)
+    state, g, parent = new_search(n, start)
     offs = DY8 * wp + DX8
     gx = goal % wp
     gy = goal // wp
     heap = np.empty((1024, 3), np.float64)
     hn = 0
-    g[start] = 0.0
-    parent[start] = -1
-    state[start] = OPEN
     f0 = estimate(heuristic, start % wp - gx, start // wp - gy, lm, lmg, start)
     heap, hn = push(heap, hn, f0, 0.0, start)
     stack = np.empty(n, np.int64)  # the fast stack, see .grid

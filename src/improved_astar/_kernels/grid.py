@@ -70,12 +70,29 @@ def estimate(kind, dx, dy, lm, lmg, u):
     return h
 
 
+# The grid's step rule - a move's target must be free, a diagonal needs both cells beside it
+# free unless corners may be cut, and costs sqrt(2) - is written out in the inner loop of
+# each cell search (astar, paper, thetastar, dijkstra) on purpose: one helper for it, inlined,
+# made them 19-31 % slower (docs/PERFORMANCE.md). diag_ok is the part they share.
 @njit(cache=True, inline="always")
 def diag_ok(free, idx, ox, oy, corner_cutting):
     # a diagonal move needs both cardinal cells beside it free, unless corner cutting is on
     if corner_cutting:
         return True
     return free[idx + ox] != 0 and free[idx + oy] != 0
+
+
+@njit(cache=True, inline="always")
+def new_search(n, start):
+    """The per-cell arrays of an A* from ``start`` over n cells: state (all unseen but the
+    start, open), g and parent (set at the start only)."""
+    state = np.zeros(n, np.uint8)
+    g = np.empty(n, np.float64)
+    parent = np.empty(n, np.int64)
+    g[start] = 0.0
+    parent[start] = -1
+    state[start] = OPEN
+    return state, g, parent
 
 
 @njit(cache=True)

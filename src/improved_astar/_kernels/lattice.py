@@ -285,17 +285,8 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
             f_last[0] = f_min
             counters[GOAL_STATE] = s
             return FOUND, heap, bheap, stack
-        if not per_heading and a < m_count:
-            # dominance: a closed state at this cell whose cost plus the worst extra turning
-            # it can need versus heading a is still <= g(s) does everything s does, as well
-            base = c << shift
-            dominated = False
-            for b in range(m_count):
-                if b != a and st[base + b] & 3 == CLOSED and g[base + b] + dom[b, a] <= gs:
-                    dominated = True
-                    break
-            if dominated:
-                continue
+        if not per_heading and a < m_count and _dominated(st, g, dom, c << shift, a, gs):
+            continue
         for j in range(m_count):
             u = c + offs[j]
             layer = j if per_heading else 0
@@ -333,14 +324,8 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
                 continue
             ng = gs + lens[j] + turn[a, j]
             if status == UNSEEN or ng < g[t]:
-                if not per_heading:  # the dominance test of expansion, before the push
-                    dominated = False
-                    for b in range(m_count):
-                        if b != j and st[base + b] & 3 == CLOSED and g[base + b] + dom[b, j] <= ng:
-                            dominated = True
-                            break
-                    if dominated:
-                        continue
+                if not per_heading and _dominated(st, g, dom, base, j, ng):
+                    continue  # the test of expansion, before the push
                 if bstate[u] == CLOSED:
                     d2 = bg[u]
                 else:
@@ -364,6 +349,17 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
     counters[HEAP_SIZE] = hn
     counters[STACK_SIZE] = 0
     return FAILED, heap, bheap, stack
+
+
+@njit(cache=True, inline="always")
+def _dominated(st, g, dom, base, a, cost):
+    """Whether heading a at cost ``cost`` is dominated at the cell whose states start at
+    ``base``: a closed state b there whose cost plus the worst extra turning it can need
+    versus heading a (``dom[b, a]``) is still <= ``cost`` does everything (a, cost) does."""
+    for b in range(dom.shape[0] - 1):  # the M headings (row M: no heading)
+        if b != a and st[base + b] & 3 == CLOSED and g[base + b] + dom[b, a] <= cost:
+            return True
+    return False
 
 
 @njit(cache=True)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .grid import CLOSED, DX8, DY8, INF, OPEN, SQRT2, UNSEEN, diag_ok, estimate, trace
+from .grid import CLOSED, DX8, DY8, INF, OPEN, SQRT2, UNSEEN, diag_ok, estimate, new_search, trace
 from .heap import compact, less, pop, push_in
 
 
@@ -23,9 +23,7 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg)
     Returns ``(path_flat_indices, g_of_goal, expansions)``.
     """
     n = free.shape[0]
-    state = np.zeros(n, np.uint8)
-    g = np.empty(n, np.float64)
-    parent = np.empty(n, np.int64)
+    state, g, parent = new_search(n, start)
     stamp = np.empty(n, np.float64)  # insertion number of the live open-list entry
     offs = DY8 * wp + DX8
     gx = goal % wp
@@ -36,9 +34,6 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg)
     heap = np.empty((n + 16, 3), np.float64)
     hn = 0
     seq = 0.0
-    g[start] = 0.0
-    parent[start] = -1
-    state[start] = OPEN
     stamp[start] = seq
     hn = push_in(heap, hn, estimate(heuristic, start % wp - gx, start // wp - gy, lm, lmg, start),
                   seq, start)

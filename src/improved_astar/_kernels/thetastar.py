@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .grid import CLOSED, DX8, DY8, INF, OPEN, UNSEEN, diag_ok, euclidean, trace
+from .grid import CLOSED, DX8, DY8, INF, OPEN, UNSEEN, diag_ok, euclidean, new_search, trace
 from .heap import pop, push
 
 
@@ -54,17 +54,12 @@ def theta_star(free, wp, start, goal, corner_cutting):
     line of sight, not necessarily adjacent.
     """
     n = free.shape[0]
-    state = np.zeros(n, np.uint8)
-    g = np.empty(n, np.float64)
-    parent = np.empty(n, np.int64)
+    state, g, parent = new_search(n, start)
     offs = DY8 * wp + DX8
     gx = goal % wp
     gy = goal // wp
     heap = np.empty((1024, 3), np.float64)
     hn = 0
-    g[start] = 0.0
-    parent[start] = -1
-    state[start] = OPEN
     heap, hn = push(heap, hn, euclidean(start % wp - gx, start // wp - gy), 0.0, start)
     expansions = 0
     while hn > 0:

@@ -171,15 +171,21 @@ def _check_name(path: Path) -> str:
     return name
 
 
+def _read_config(path: Path, keys: tuple[str, ...]) -> tuple[dict[str, Any], str]:
+    """A configuration file's table (only ``keys`` allowed) and its stem (the name)."""
+    data = _read_toml(path)
+    name = _check_name(path)
+    for key in data:
+        if key not in keys:
+            raise _unknown(path, key, keys)
+    return data, name
+
+
 def load_planner_file(path: str | Path) -> list[PlannerConfig]:
     """Read and validate one planner file: its configuration, or every configuration of its
     ``[matrix]`` sweep, in the matrix's order."""
     p = Path(path)
-    data = _read_toml(p)
-    stem = _check_name(p)
-    for key in data:
-        if key not in _PLANNER_KEYS:
-            raise _unknown(p, key, _PLANNER_KEYS)
+    data, stem = _read_config(p, _PLANNER_KEYS)
     if "type" not in data:
         raise ConfigError(p, "type", f"missing (one of {', '.join(PLANNER_TYPES)})")
     ptype = data["type"]
@@ -268,11 +274,7 @@ def _variants(path: Path, stem: str, data: dict[str, Any]) -> list[tuple[str, di
 def load_pipeline(path: str | Path) -> PipelineConfig:
     """Read and validate one pipeline file; the file stem is the pipeline's name."""
     p = Path(path)
-    data = _read_toml(p)
-    name = _check_name(p)
-    for key in data:
-        if key not in _PIPELINE_KEYS:
-            raise _unknown(p, key, _PIPELINE_KEYS)
+    data, name = _read_config(p, _PIPELINE_KEYS)
     if "stages" not in data:
         raise ConfigError(p, "stages", "missing (a list of stage names; [] for none)")
     stages = data["stages"]

@@ -154,7 +154,7 @@ def parse_robot(robot: str):
 def _space_information(problem: Problem, robot: str):
     """``(si, FCL world or None)`` for the problem and robot."""
     from ..ompl.collision import CollisionWorld
-    from ..ompl.spaces import make_space_information
+    from ..ompl.space_information import make_space_information
     from ..ompl.validity import FCLValidityChecker
 
     footprint, kind = parse_robot(robot)

@@ -1,6 +1,7 @@
 """The OMPL layer: the core of :mod:`improved_astar` adapted to OMPL (PyPI ``ompl`` 2.x).
 
 * :mod:`.spaces`: SE2 / RealVector(2) spaces for a grid, state and path conversions;
+  :mod:`.space_information`: a set-up space information with a validity checker;
 * :mod:`.collision`: robot footprints and FCL obstacle worlds; :mod:`.validity`: the OMPL
   validity checkers (grid cells, FCL with a real ``clearance()``); :mod:`.occupancy`: the
   lattice occupancy from an FCL world;
@@ -18,10 +19,10 @@ from .occupancy import free_layers
 from .pipelines import STAGES, SimplifyReport, Stage, StageResult, simplify_path
 from .planner import ImprovedAStar, LatticeAStar
 from .rk4_stage import RK4Smoother, SpaceInformationChecker
+from .space_information import make_space_information
 from .spaces import (
     array_to_path,
     make_space,
-    make_space_information,
     make_state,
     path_to_array,
     space_kind,

@@ -263,20 +263,32 @@ def force_terms(
     """
     prm = (params or RK4Params()).replace(**overrides)
     world = GridChecker(checker) if isinstance(checker, GridMap) else checker
-    p = np.asarray(path, float)
-    p0 = np.asarray(original, float)
+    attract, smooth, repel, d, _ = _forces(np.asarray(path, float), np.asarray(original, float),
+                                           world, prm)
+    total = attract + smooth + repel
+    if prm.fix_endpoints:
+        total[[0, -1]] = 0.0
+    return {"attract": attract, "smooth": smooth, "repel": repel, "total": total, "distance": d}
+
+
+def _forces(p: np.ndarray, p0: np.ndarray, world: PathChecker, prm: RK4Params):
+    """Eq. 7, 8 and 9 at the points ``p`` ``(N, 2)`` of input points ``p0``: attraction,
+    springs (zero at the end points, which have one neighbour) and repulsion, each ``(N, 2)``;
+    the obstacle distance used ``(N,)`` (inf beyond ``radius``); and each point's stiffness
+    bound ``(N,)``, springs ``alpha + 4 beta`` plus ``gamma |d/dd eq. 9|`` where the
+    repulsion acts (what the step control of the integration needs)."""
     attract = prm.alpha * (p0 - p)
     smooth = np.zeros_like(p)
     smooth[1:-1] = prm.beta * (p[:-2] + p[2:] - 2.0 * p[1:-1])
     d, direction = world.repulsion(p, prm.radius)
     repel = np.zeros_like(p)
-    near = d < prm.radius
-    de = np.maximum(d[near], prm.min_distance)
-    repel[near] = (prm.gamma * _repel_magnitude(de, prm.radius))[:, None] * direction[near]
-    total = attract + smooth + repel
-    if prm.fix_endpoints:
-        total[[0, -1]] = 0.0
-    return {"attract": attract, "smooth": smooth, "repel": repel, "total": total, "distance": d}
+    stiffness = np.full(len(p), prm.alpha + 4.0 * prm.beta)
+    near = np.flatnonzero(d < prm.radius)
+    if prm.gamma != 0 and len(near):
+        de = np.maximum(d[near], prm.min_distance)
+        repel[near] = (prm.gamma * _repel_magnitude(de, prm.radius))[:, None] * direction[near]
+        stiffness[near] += prm.gamma * np.abs(_repel_slope(de, prm.radius))
+    return attract, smooth, repel, d, stiffness
 
 
 # -- resampling ------------------------------------------------------------------------------
@@ -440,32 +452,14 @@ def integrate_reference(p0: np.ndarray, world: PathChecker, params: RK4Params,
                         report: RK4Report) -> np.ndarray:
     """The RK4 iterations in numpy, for any checker; fills ``report``'s iteration fields and
     returns the integrated points ``(M, 2)``."""
-    alpha, beta, gamma = params.alpha, params.beta, params.gamma
-    radius, dmin = params.radius, params.min_distance
-    fixed = params.fix_endpoints
     step, max_iterations, threshold = params.step, params.max_iterations, params.threshold
-    m = len(p0)
-    spring_stiffness = alpha + 4.0 * beta
 
     def force(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Eq. 7-9 and each point's stiffness bound (springs + |d/dd| of eq. 9)."""
-        f = alpha * (p0 - p)
-        f[1:-1] += beta * (p[:-2] + p[2:] - 2.0 * p[1:-1])
-        stiff = np.full(m, spring_stiffness)
-        if gamma == 0:
-            if fixed:
-                f[0] = 0.0
-                f[-1] = 0.0
-            return f, stiff
-        d, direction = world.repulsion(p, radius)
-        near = np.flatnonzero(d < radius)
-        if len(near):
-            de = np.maximum(d[near], dmin)
-            f[near] += (gamma * _repel_magnitude(de, radius))[:, None] * direction[near]
-            stiff[near] += gamma * np.abs(_repel_slope(de, radius))
-        if fixed:
-            f[0] = 0.0
-            f[-1] = 0.0
+        """Eq. 7-9 summed (zero at fixed end points) and each point's stiffness bound."""
+        attract, smooth, repel, _, stiff = _forces(p, p0, world, params)
+        f = attract + smooth + repel
+        if params.fix_endpoints:
+            f[[0, -1]] = 0.0
         return f, stiff
 
     def allowed(stiff: np.ndarray) -> float:
