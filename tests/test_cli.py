@@ -66,6 +66,7 @@ def run_cli(*args):
                           capture_output=True, text=True, timeout=120)
 
 
+@pytest.mark.slow
 def test_errors_are_one_line_without_traceback(tmp_path):
     bad = tmp_path / "bad.map"
     bad.write_text("type octile\nheight 1\nwidth 2\nmap\n.x\n")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from numba import njit
 
 from improved_astar._kernels import heap as H
@@ -22,6 +23,7 @@ def _heap_sort(keys, ties):
     return out
 
 
+@pytest.mark.slow
 def test_heap_pops_in_key_then_tie_order():
     rng = np.random.default_rng(4)
     for size in (1, 2, 3, 17, 2000):

@@ -3,6 +3,8 @@
 import subprocess
 import sys
 
+import pytest
+
 from tests.bench.conftest import PLANNERS, REPO
 
 
@@ -13,6 +15,7 @@ def bench(*args, cwd):
                           env=env, timeout=120)
 
 
+@pytest.mark.slow
 def test_bench_runs_and_exits_cleanly(tmp_path):
     out = tmp_path / "res"
     proc = bench("--problems", "random:10x10:0.2:1-2", "--planners", "astar", "thetastar",

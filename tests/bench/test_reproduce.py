@@ -18,6 +18,7 @@ def report(tmp_path_factory):
     return out, text
 
 
+@pytest.mark.slow
 def test_report_has_every_table_and_claim(report):
     out, text = report
     assert (out / "report.md").read_text() == text

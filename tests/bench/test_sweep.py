@@ -199,6 +199,7 @@ def metrics_of(db):
                                                     math.isfinite(v))) for r in rows)
 
 
+@pytest.mark.slow
 def test_worker_processes_and_dask_give_identical_metrics(tmp_path):
     distributed = pytest.importorskip("distributed")
     from improved_astar.bench.engines import DaskEngine

@@ -51,6 +51,7 @@ def check_path(flat, wp, idx, start, goal, corner_cutting):
     return length
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("heuristic", [0, 1])  # octile, euclidean
 def test_jump_point_search_equals_plain_astar(heuristic):
     unreachable = 0
@@ -134,6 +135,7 @@ def structured_problems(n, seed):
     return out
 
 
+@pytest.mark.slow
 def test_jump_point_search_equals_plain_astar_on_thousands_of_maps():
     found = unreachable = 0
     for i, (occ, (sx, sy), (gx, gy)) in enumerate(structured_problems(3000, seed=7)):

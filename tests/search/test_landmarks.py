@@ -67,6 +67,7 @@ def test_landmarks_bound_exactly_along_their_own_rays():
     assert marks.bound(far, corner) == pytest.approx(29 * SQRT2 + 10, rel=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("diagonal", ["no-corner-cutting", "corner-cutting"])
 def test_astar_with_landmarks_equals_dijkstra_on_random_maps(diagonal):
     rng = np.random.default_rng(11)

@@ -17,6 +17,7 @@ from tests.reference import (
 
 
 # -- paper mode -----------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_paper_mode_equals_plain_python_reading_of_eq_3_to_5():
     rng = np.random.default_rng(11)
     checked = 0

@@ -160,16 +160,6 @@ def _trace_segments(parent, node, wp):
     return out
 
 
-# Measured on random 20 % 1000 x 1000 maps (bench_search.py; ~140k jump points, ~100k heap
-# pushes, ~7 cells scanned per jump point) and dropped because they did not pay: bit-packed
-# rows and columns with trailing/leading-zero scans (JPS-B; a scan got ~3x cheaper, the
-# search ~2% faster: scans are short on random maps and not where the time goes); pruning
-# intermediate diagonal jump points (the straight successors of every diagonal cell are
-# generated at once: 15-40% slower, because the deferred ones of diagonal points that are
-# never expanded now reach the heap); a queue of equal-f groups behind a hash (slower); a
-# 4-ary heap (~1% of the search); one record per cell instead of parallel arrays (no change).
-
-
 @njit(cache=True)
 def jps_kernel(free, wp, start, goal, heuristic, lm, lmg, state, g, parent, arrive, stack,
                heap):
