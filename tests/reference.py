@@ -80,9 +80,14 @@ def lattice_dijkstra(layers, moves, start, goal, k, corner_cutting=False) -> flo
                                   corner_cutting)
 
 
-def lattice_dijkstra_multi(layers, moves, starts, goals, k, corner_cutting=False) -> float:
+def lattice_dijkstra_multi(layers, moves, starts, goals, k, corner_cutting=False,
+                           removed_translations=(), removed_rotations=()) -> float:
     """The same from several ``(x, y, heading)`` starts (heading -1: none) to the nearest of
-    several goal cells."""
+    several goal cells, without the translations into the ``(x, y, heading)`` states of
+    ``removed_translations`` and the rotations between ``heading`` and ``heading + 1`` at the
+    ``(x, y, heading)`` of ``removed_rotations``."""
+    no_entry = {tuple(t) for t in removed_translations}
+    no_turn = {tuple(r) for r in removed_rotations}
     moves = [tuple(int(v) for v in mv) for mv in moves]
     n_layers, h, w = layers.shape
     m = len(moves)
@@ -126,6 +131,13 @@ def lattice_dijkstra_multi(layers, moves, starts, goals, k, corner_cutting=False
                         arc = [(a + i) % m for i in range(1, steps + 1)]
                 if not all(free(h_i, x, y) for h_i in arc):
                     continue
+                if a >= 0:  # each unit rotation on the arc: (lower heading of the two)
+                    units = [(a + i) % m if 2 * ((j - a) % m) <= m else (a - i - 1) % m
+                             for i in range(len(arc))]
+                    if any((x, y, u) in no_turn for u in units):
+                        continue
+            if (x + dx, y + dy, j) in no_entry:
+                continue
             nd = d + math.hypot(dx, dy) + turn_penalty(moves[a] if a >= 0 else None,
                                                        (dx, dy), k)
             key = (x + dx, y + dy, j)

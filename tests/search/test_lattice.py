@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from improved_astar.errors import PlanningError
+from improved_astar.errors import ParameterError, PlanningError
 from improved_astar.maps.grid import GridMap
-from improved_astar.search.lattice import LatticeSearch
+from improved_astar.search.lattice import UNKNOWN, LatticeSearch
 from improved_astar.search.moves import lattice_moves
 from tests.reference import lattice_dijkstra, lattice_dijkstra_multi
 
@@ -182,3 +182,122 @@ def test_dominance_pruning_keeps_lattice_optimal_with_many_starts_and_goals(head
             assert res.found and res.cost == pytest.approx(ref, abs=1e-9)
             checked += 1
     assert checked > 30
+
+
+class _Asked:
+    """A validity oracle over known layers that records what the search asks."""
+
+    def __init__(self, layers):
+        self.layers = layers
+        self.asked: list[tuple[int, int, int]] = []
+
+    def __call__(self, layer_ids, cells):
+        self.asked += [(int(lay), int(x), int(y)) for lay, (x, y) in zip(layer_ids, cells)]
+        return self.layers[layer_ids, cells[:, 1], cells[:, 0]]
+
+
+def _lazy_case(rng, headings, per_heading):
+    h, w = (int(v) for v in rng.integers(5, 14, size=2))
+    base = rng.random((h, w)) < 0.2
+    n = headings if per_heading else 1
+    layers = ~base[None] & (rng.random((n, h, w)) > (0.15 if per_heading else 0.0))
+    free = np.argwhere(layers.all(axis=0))
+    if len(free) < 2:
+        return None
+    a, b = rng.choice(len(free), 2, replace=False)
+    return layers, tuple(int(v) for v in free[a][::-1]), tuple(int(v) for v in free[b][::-1])
+
+
+@pytest.mark.parametrize("exact_distances", [True, False])
+@pytest.mark.parametrize("headings, per_heading", [(8, False), (8, True), (16, True)])
+def test_lazy_validity_gives_the_same_search_asking_each_entry_once(headings, per_heading,
+                                                                     exact_distances):
+    rng = np.random.default_rng(40 + headings + per_heading)
+    checked = 0
+    for _ in range(80):
+        case = _lazy_case(rng, headings, per_heading)
+        if case is None:
+            continue
+        layers, s, g = case
+        k = float(rng.choice([0.0, 2.0, 5.0]))
+        eager = LatticeSearch(layers, [g], headings=headings, k=k)
+        eager.add_start(*s)
+        eager.run()
+        oracle = _Asked(layers)
+        unknown = np.full(layers.shape, UNKNOWN, np.uint8)
+        lazy = LatticeSearch(unknown, [g], headings=headings, k=k, validity=oracle,
+                             exact_distances=exact_distances)
+        lazy.add_start(*s)
+        chunks = 0
+        while lazy.run(max_expansions=int(rng.integers(1, 30))) == "running":
+            chunks += 1
+        a, b = eager.result(), lazy.result()
+        assert a.found == b.found
+        if a.found:
+            assert b.cost == pytest.approx(a.cost, abs=1e-9)
+            checked += 1
+        assert len(oracle.asked) == len(set(oracle.asked))  # each entry at most once
+        assert len(oracle.asked) <= layers.size
+    assert checked > 40
+
+
+@pytest.mark.parametrize("wall, share", [(False, 0.02), (True, 0.3)])
+def test_lazy_validity_asks_only_around_what_it_expands(wall, share):
+    free = np.ones((1, 200, 200), bool)
+    free[0, 95:105, 95:105] = False
+    if wall:  # the searches (forward and the backward distances) must go around it
+        free[0, 50:150, 100] = False
+    oracle = _Asked(free)
+    search = LatticeSearch(np.full(free.shape, UNKNOWN, np.uint8), [(190, 120)],
+                           validity=oracle, exact_distances=False)
+    search.add_start(10, 80)
+    assert search.run() == "found"
+    assert search.result().cost == pytest.approx(lattice_dijkstra(
+        free, lattice_moves(8).tolist(), (10, 80), (190, 120), 2.0), abs=1e-9)
+    assert len(oracle.asked) < share * free.size
+
+
+def test_lazy_validity_needs_an_oracle():
+    with pytest.raises(ParameterError, match="validity="):
+        LatticeSearch(np.full((1, 3, 3), UNKNOWN, np.uint8), [(2, 2)])
+    with pytest.raises(ParameterError, match="boolean or hold"):
+        LatticeSearch(np.full((1, 3, 3), 7, np.uint8), [(2, 2)], validity=lambda a, b: b)
+
+
+@pytest.mark.parametrize("headings", [8, 16])
+def test_removed_motions_and_restart_equal_a_dijkstra_without_them(headings):
+    rng = np.random.default_rng(7 + headings)
+    moves = lattice_moves(headings).tolist()
+    checked = 0
+    for _ in range(60):
+        case = _lazy_case(rng, headings, True)
+        if case is None:
+            continue
+        layers, s, g = case
+        search = LatticeSearch(layers, [g], headings=headings, k=2.0)
+        search.add_start(*s)
+        if search.run() != "found" or len(search.result().cells) < 3:
+            continue
+        removed_t, removed_r = [], []
+        for _round in range(3):  # take out a motion of each path found, search again
+            res = search.result()
+            i = int(rng.integers(1, len(res.cells)))
+            x, y = (int(v) for v in res.cells[i])
+            removed_t.append((x, y, int(res.headings[i])))
+            search.remove_translation(*removed_t[-1])
+            hx, hy = (int(v) for v in res.cells[i - 1])
+            turn = int(rng.integers(0, headings))
+            removed_r.append((hx, hy, turn))
+            search.remove_rotation(*removed_r[-1])
+            search.restart()
+            search.add_start(*s)
+            status = search.run()
+            ref = lattice_dijkstra_multi(layers, moves, [(s[0], s[1], -1)], [g], 2.0,
+                                         removed_translations=removed_t,
+                                         removed_rotations=removed_r)
+            assert (status == "found") == math.isfinite(ref)
+            if status != "found":
+                break
+            assert search.result().cost == pytest.approx(ref, abs=1e-9)
+            checked += 1
+    assert checked > 60

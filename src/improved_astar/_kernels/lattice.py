@@ -9,6 +9,15 @@ the previous heading p (the parent is state ``(cell - move[heading]) * M + p``),
 start with a heading). A start without heading is no state of the array: it enters the open
 list as the id ``n_states + cell`` and is expanded with the turn row M (no turn cost).
 
+Validity may be *lazy*: a layer or ``free_any`` entry is FREE (1), BLOCKED (0) or UNKNOWN
+(2). Before a state is expanded (and before the backward search expands a cell) every entry
+that expansion reads must be known; the ones that are not are written to ``requests`` and the
+run returns NEED with the state put back, unexpanded, as the next pop. The caller finds them
+out (through OMPL's validity checker) and runs again: the search is the same as with every
+entry known in advance. ``entry_blocked[t]`` (a lattice state t that may not be entered by
+its translation) and ``rot_blocked[c * M + h]`` (the rotation between headings h and h + 1 at
+cell c) remove the motions the caller found invalid.
+
 The arguments come in three named tuples, built by :mod:`improved_astar.search.lattice`:
 :class:`Moves` (the lattice's geometry and costs), :class:`World` (validity layers, goals and
 the backward search's target) and :class:`State` (every array the search mutates in place).
@@ -27,7 +36,11 @@ from .grid import CLOSED, F_EPS, INF, OPEN, UNSEEN, octile
 from .heap import pop, push
 
 # lattice run status
-RUNNING, FOUND, FAILED = 0, 1, 2
+RUNNING, FOUND, FAILED, NEED = 0, 1, 2, 3
+# backward distance status (or NEED)
+KNOWN, OUT_OF_BUDGET = 0, 1
+# layer and free_any entries
+BLOCKED, FREE, UNKNOWN = 0, 1, 2
 # parent codes (see the module docstring)
 FROM_START = 62
 IS_START = 63
@@ -39,7 +52,8 @@ BACKWARD_EXPANSIONS = 3  # cells closed by the backward search
 GOAL_STATE = 4  # the goal state reached (-1: none yet)
 BEST_STATE = 5  # the closed state nearest the goal (octile), for approximate solutions
 STACK_SIZE = 6  # entries of the fast stack
-N_COUNTERS = 7
+N_REQUESTS = 7  # entries of World.requests the last NEED asks for
+N_COUNTERS = 8
 
 
 class Moves(NamedTuple):
@@ -66,7 +80,12 @@ class World(NamedTuple):
     ``per_heading``); ``free_any`` (n,) free in some layer; ``wp`` the padded row width;
     ``goal_mask`` (n,); ``goal_x``, ``goal_y`` the first goal (padded coordinates);
     ``use_turn_lb``: add the turn lower bound (single goal only); ``target_x``, ``target_y``:
-    where the backward search aims (the first start)."""
+    where the backward search aims (the first start); ``lazy``: some entries may be UNKNOWN;
+    ``exact_distances``: the heuristic's distance part is the backward search's exact
+    obstacle-aware distance, else the distance to ``goal_box`` (4,), the padded
+    ``(x0, y0, x1, y1)`` bounding box of the goal cells (no validity needed);
+    ``entry_blocked`` (n * M,) and ``rot_blocked`` (n * M,) uint8, the removed motions;
+    ``requests`` (K, 2) int64, rows ``(layer, cell)`` (layer -1: ``free_any``)."""
 
     layers: np.ndarray
     free_any: np.ndarray
@@ -78,6 +97,12 @@ class World(NamedTuple):
     use_turn_lb: bool
     target_x: int
     target_y: int
+    lazy: bool
+    exact_distances: bool
+    goal_box: np.ndarray
+    entry_blocked: np.ndarray
+    rot_blocked: np.ndarray
+    requests: np.ndarray
 
 
 class State(NamedTuple):
@@ -97,6 +122,120 @@ class State(NamedTuple):
     best_dist: np.ndarray
 
 
+@njit(cache=True, inline="always")
+def _ask(world, counters, layer, cell):
+    """Request entry ``(layer, cell)`` (layer -1: ``free_any``), while the buffer has room."""
+    n = counters[N_REQUESTS]
+    if n < world.requests.shape[0]:
+        world.requests[n, 0] = layer
+        world.requests[n, 1] = cell
+        counters[N_REQUESTS] = n + 1
+
+
+@njit(cache=True, inline="always")
+def _free_any(world, u):
+    """``free_any[u]`` from what the layers say (FREE as soon as one layer is, BLOCKED when all
+    are), recorded once decided; UNKNOWN otherwise."""
+    known = world.free_any[u]
+    if known != UNKNOWN:
+        return known
+    layers = world.layers
+    unknown = False
+    for layer in range(layers.shape[0]):
+        v = layers[layer, u]
+        if v == FREE:
+            world.free_any[u] = FREE
+            return FREE
+        if v == UNKNOWN:
+            unknown = True
+    if unknown:
+        return UNKNOWN
+    world.free_any[u] = BLOCKED
+    return BLOCKED
+
+
+@njit(cache=True, inline="always")
+def _distance_to_box(box, x, y, m_count):
+    """Distance from cell (x, y) to the nearest cell of ``box`` (x0, y0, x1, y1), a
+    consistent lower bound on the path length to any goal inside it: octile for the 8
+    grid moves, Euclidean for 16 headings (octile overestimates a knight move)."""
+    dx = max(box[0] - x, 0, x - box[2])
+    dy = max(box[1] - y, 0, y - box[3])
+    if m_count == 8:
+        return octile(dx, dy)
+    return np.sqrt(float(dx * dx + dy * dy))
+
+
+@njit(cache=True, inline="always")
+def _arc(a, j, m_count):
+    """The rotation in place from heading a to j along the shorter arc (a reversal turns
+    counter-clockwise): ``(steps, +1 or -1)``."""
+    steps = (j - a) % m_count
+    if 2 * steps > m_count:
+        return m_count - steps, -1
+    return steps, 1
+
+
+@njit(cache=True)
+def _backward_needs(v, world, moves, state):
+    """Request the unknown ``free_any`` entries the backward expansion of cell v reads;
+    returns whether it asked for any."""
+    offs, sweep, sweep_n = moves.offs, moves.sweep, moves.sweep_n
+    counters = state.counters
+    asked = False
+    for m in range(offs.shape[0]):
+        u = v - offs[m]
+        if state.bstate[u] == CLOSED:
+            continue
+        known = _free_any(world, u)
+        if known == UNKNOWN:
+            _ask(world, counters, -1, u)
+            asked = True
+        if known == BLOCKED:
+            continue
+        for q in range(sweep_n[m]):
+            if _free_any(world, u + sweep[m, q]) == UNKNOWN:
+                _ask(world, counters, -1, u + sweep[m, q])
+                asked = True
+    return asked
+
+
+@njit(cache=True)
+def _forward_needs(c, a, world, moves, state):
+    """Request the unknown layer entries that expanding (cell c, heading a) reads - each
+    move's target, swept cells and rotation in place (a = M: a start without heading);
+    returns whether it asked for any."""
+    layers, per_heading = world.layers, world.per_heading
+    offs, sweep, sweep_n = moves.offs, moves.sweep, moves.sweep_n
+    counters = state.counters
+    m_count = offs.shape[0]
+    asked = False
+    for j in range(m_count):
+        layer = j if per_heading else 0
+        target = layers[layer, c + offs[j]]
+        if target == BLOCKED:
+            continue
+        if target == UNKNOWN:
+            _ask(world, counters, layer, c + offs[j])
+            asked = True
+        for q in range(sweep_n[j]):
+            if layers[layer, c + sweep[j, q]] == UNKNOWN:
+                _ask(world, counters, layer, c + sweep[j, q])
+                asked = True
+        if per_heading:
+            if a == m_count:  # a start without heading: its cell with heading j
+                steps, step, h_i = 1, 1, (j - 1) % m_count
+            else:
+                steps, step = _arc(a, j, m_count)
+                h_i = a
+            for _ in range(steps):
+                h_i = (h_i + step) % m_count
+                if layers[h_i, c] == UNKNOWN:
+                    _ask(world, counters, h_i, c)
+                    asked = True
+    return asked
+
+
 @njit(cache=True)
 def backward_distance(cell, world, moves, state, bheap, limit):
     """Exact 2-D distance from ``cell`` to the nearest goal over ``free_any``.
@@ -104,26 +243,30 @@ def backward_distance(cell, world, moves, state, bheap, limit):
     A resumable backward A* from the goals toward the world's target (Silver's RRA*): it
     expands only until ``cell`` is closed, so the lattice search pays for the distances it
     asks for, and at most ``limit`` states (no limit if negative). Returns the distance (inf
-    when ``cell`` cannot reach a goal), the heap array and whether the distance is known
-    (False: ``limit`` was reached).
+    when ``cell`` cannot reach a goal), the heap array and KNOWN, OUT_OF_BUDGET (``limit``
+    reached) or NEED (entries requested; the cell to expand goes back into the heap).
     """
     bstate, bg, counters = state.bstate, state.bg, state.counters
     free_any, wp = world.free_any, world.wp
     offs, sweep, sweep_n = moves.offs, moves.sweep, moves.sweep_n
     tx, ty = world.target_x, world.target_y
     if bstate[cell] == CLOSED:
-        return bg[cell], bheap, True
+        return bg[cell], bheap, KNOWN
     m_count = offs.shape[0]
     bn = counters[BACKWARD_HEAP_SIZE]
     spent = 0
     while bn > 0:
         if spent == limit:
             counters[BACKWARD_HEAP_SIZE] = bn
-            return INF, bheap, False
+            return INF, bheap, OUT_OF_BUDGET
         spent += 1
         v, key, tie, bn = pop(bheap, bn)
         if bstate[v] == CLOSED or -tie != bg[v]:
             continue
+        if world.lazy and _backward_needs(v, world, moves, state):
+            bheap, bn = push(bheap, bn, key, tie, v)
+            counters[BACKWARD_HEAP_SIZE] = bn
+            return INF, bheap, NEED
         bstate[v] = CLOSED
         counters[BACKWARD_EXPANSIONS] += 1
         gv = bg[v]
@@ -132,11 +275,11 @@ def backward_distance(cell, world, moves, state, bheap, limit):
         for m in range(m_count):
             # predecessor u reaches v by move m; edges are symmetric, so step back along m
             u = v - offs[m]
-            if free_any[u] == 0 or bstate[u] == CLOSED:
+            if free_any[u] == BLOCKED or bstate[u] == CLOSED:
                 continue
             ok = True
             for q in range(sweep_n[m]):
-                if free_any[u + sweep[m, q]] == 0:
+                if free_any[u + sweep[m, q]] == BLOCKED:
                     ok = False
                     break
             if not ok:
@@ -149,9 +292,9 @@ def backward_distance(cell, world, moves, state, bheap, limit):
                 bheap, bn = push(bheap, bn, ng + h, -ng, u)
         if v == cell:
             counters[BACKWARD_HEAP_SIZE] = bn
-            return gv, bheap, True
+            return gv, bheap, KNOWN
     counters[BACKWARD_HEAP_SIZE] = bn
-    return INF, bheap, True
+    return INF, bheap, KNOWN
 
 
 @njit(cache=True)
@@ -222,6 +365,8 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
     hn = counters[HEAP_SIZE]
     sn = counters[STACK_SIZE]
     f_min = f_last[0]
+    counters[N_REQUESTS] = 0
+    entry_blocked, rot_blocked = world.entry_blocked, world.rot_blocked
     done = 0
     while hn > 0 or sn > 0:
         if max_expansions >= 0 and done >= max_expansions:
@@ -242,33 +387,39 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
         c = s - n_states if virtual else s >> shift
         if virtual and vdone[c]:
             continue
-        if max_expansions >= 0:
-            # a bounded run: the successors' distances to the goal are computed first, within
-            # the budget (backward expansions count), so that run() returns on time
-            known = True
+        a = m_count if virtual else s & hmask
+        outcome = KNOWN
+        if world.lazy and goal_mask[c] == 0 and _forward_needs(c, a, world, moves, state):
+            outcome = NEED
+        elif world.exact_distances and (max_expansions >= 0 or world.lazy):
+            # the successors' distances to the goal are computed first: within the budget
+            # of a bounded run (backward expansions count), so that run() returns on time;
+            # before anything of the expansion, so that a lazy one can stop for validity
             for j in range(m_count):
                 u = c + offs[j]
-                if free_any[u] != 0 and bstate[u] != CLOSED:
+                if world.lazy:
+                    wanted = layers[j if per_heading else 0, u] == FREE
+                else:
+                    wanted = free_any[u] != BLOCKED
+                if wanted and bstate[u] != CLOSED:
                     before = counters[BACKWARD_EXPANSIONS]
-                    _, bheap, known = backward_distance(u, world, moves, state, bheap,
-                                                        max(max_expansions - done, 0))
+                    limit = max(max_expansions - done, 0) if max_expansions >= 0 else -1
+                    _, bheap, outcome = backward_distance(u, world, moves, state, bheap, limit)
                     done += counters[BACKWARD_EXPANSIONS] - before
-                    if not known:
+                    if outcome != KNOWN:
                         break
-            if not known:  # out of budget: s goes back, unexpanded, as the next pop
-                stack[sn] = s  # (there is room: it was just popped, or the stack was empty)
-                counters[HEAP_SIZE] = hn
-                counters[STACK_SIZE] = sn + 1
-                f_last[0] = f_min
-                return RUNNING, heap, bheap, stack
+        if outcome != KNOWN:  # s goes back, unexpanded, as the next pop
+            stack[sn] = s  # (there is room: it was just popped, or the stack was empty)
+            counters[HEAP_SIZE] = hn
+            counters[STACK_SIZE] = sn + 1
+            f_last[0] = f_min
+            return (NEED if outcome == NEED else RUNNING), heap, bheap, stack
         if virtual:
             vdone[c] = 1
-            a = m_count
             gs = 0.0
             code = FROM_START
         else:
             st[s] = (st[s] & 0xFC) | CLOSED
-            a = s & hmask
             gs = g[s]
             code = a
         done += 1
@@ -301,24 +452,24 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
                 continue
             if per_heading:
                 if a == m_count:
-                    ok = layers[j, c] != 0
+                    ok = layers[j, c] != BLOCKED
                 else:
-                    # rotate in place at c from heading a to j along the shorter arc
-                    steps = (j - a) % m_count
-                    step = 1
-                    if 2 * steps > m_count:
-                        steps = m_count - steps
-                        step = -1
+                    # rotate in place at c from heading a to j along the shorter arc: every
+                    # heading on the way valid, every unit rotation not removed
+                    steps, step = _arc(a, j, m_count)
                     h_i = a
                     for _ in range(steps):
+                        unit = h_i if step == 1 else (h_i - 1) % m_count
                         h_i = (h_i + step) % m_count
-                        if layers[h_i, c] == 0:
+                        if layers[h_i, c] == BLOCKED or rot_blocked[(c << shift) + unit] != 0:
                             ok = False
                             break
                 if not ok:
                     continue
             base = u << shift
             t = base + j
+            if entry_blocked[t] != 0:
+                continue
             status = st[t] & 3
             if status == CLOSED:
                 continue
@@ -326,7 +477,9 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
             if status == UNSEEN or ng < g[t]:
                 if not per_heading and _dominated(st, g, dom, base, j, ng):
                     continue  # the test of expansion, before the push
-                if bstate[u] == CLOSED:
+                if not world.exact_distances:
+                    d2 = _distance_to_box(world.goal_box, u % wp, u // wp, m_count)
+                elif bstate[u] == CLOSED:
                     d2 = bg[u]
                 else:
                     d2, bheap, _ = backward_distance(u, world, moves, state, bheap, -1)

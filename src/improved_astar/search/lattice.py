@@ -123,15 +123,21 @@ def _aligned_empty(n: int, align: int = 64) -> np.ndarray:
 _STATUS = {K.RUNNING: "running", K.FOUND: "found", K.FAILED: "failed"}
 
 
+#: A layer entry not known yet (see ``LatticeSearch``'s ``validity``).
+UNKNOWN = int(K.UNKNOWN)
+_REQUESTS = 256  # entries a lazy run may ask for at once
+
+
 class LatticeSearch:
     """A* over (cell, incoming heading), resumable (see the module docstring).
 
     Parameters
     ----------
     free_layers
-        Boolean ``(L, H, W)`` (or ``(H, W)``): ``L == 1`` (validity independent of heading) or
+        ``(L, H, W)`` (or ``(H, W)``): ``L == 1`` (validity independent of heading) or
         ``L == headings`` (layer j: a robot centred in cell (x, y) with heading j's yaw is
-        collision-free).
+        collision-free). Boolean, or uint8 with :data:`UNKNOWN` (2) for entries to be found
+        out on demand through ``validity``.
     goals
         ``(G, 2)`` goal cells ``(x, y)``; any heading at a goal cell ends the search.
     headings
@@ -141,10 +147,25 @@ class LatticeSearch:
     diagonal
         The diagonal rule (:class:`~improved_astar.search.options.Diagonal`); knight moves
         always need the two cells they cross.
+    validity
+        ``validity(layers (K,), cells (K, 2)) -> (K,) bool``: whether layer entries are free,
+        asked only for the entries the search reads and does not know, each at most once.
+        Needed when ``free_layers`` holds :data:`UNKNOWN`. With it the search is the same
+        as with every entry known in advance (same optimal cost).
+    exact_distances
+        The heuristic's distance part: the exact obstacle-aware 2-D distance to the goal (a
+        backward search; with ``validity`` it asks for every cell that search expands, and in
+        open space it expands the plateau of cells as near as the start) or, when False, the
+        distance to the goals' bounding box (octile; Euclidean for 16 headings), which asks
+        for nothing. Both are
+        consistent: the optimal cost is the same, the expansions differ.
 
     A move j from cell c with incoming heading a to c + d_j is valid when its target and
     swept cells are free in layer j and, with per-heading layers, c is free in every layer on
     the shorter arc from a to j (a rotation in place; a reversal turns counter-clockwise).
+    :meth:`remove_translation` and :meth:`remove_rotation` take motions out of the lattice
+    (a caller that found them invalid); :meth:`restart` then searches again over everything
+    learned so far.
 
     Examples
     --------
@@ -158,7 +179,8 @@ class LatticeSearch:
     """
 
     def __init__(self, free_layers: np.ndarray, goals, *, headings: int = 8,
-                 k: float = DEFAULT_K, diagonal: Diagonal | str = Diagonal.NO_CORNER_CUTTING):
+                 k: float = DEFAULT_K, diagonal: Diagonal | str = Diagonal.NO_CORNER_CUTTING,
+                 validity=None, exact_distances: bool = True):
         layers = np.asarray(free_layers)
         if layers.ndim == 2:
             layers = layers[None]
@@ -172,12 +194,28 @@ class LatticeSearch:
         rule = choice(Diagonal, diagonal, "diagonal")
         self.headings = m
         self.height, self.width = layers.shape[1:]
-        padded = np.pad(layers.astype(bool), ((0, 0), (PAD, PAD), (PAD, PAD)))
+        if layers.dtype == np.bool_:
+            coded = layers.astype(np.uint8)
+        else:
+            coded = np.asarray(layers, np.uint8)
+            if np.any(coded > UNKNOWN):
+                raise ParameterError("free_layers must be boolean or hold 0 (blocked), 1 (free)"
+                                     f" and {UNKNOWN} (unknown)")
+        self._lazy = bool(np.any(coded == UNKNOWN))
+        if self._lazy and validity is None:
+            raise ParameterError("free_layers with unknown entries need validity=")
+        self._validity = validity
+        padded = np.pad(coded, ((0, 0), (PAD, PAD), (PAD, PAD)))  # the border: blocked (0)
         self._wp = wp = padded.shape[2]
-        self._layers = np.ascontiguousarray(padded.reshape(len(padded), -1).astype(np.uint8))
-        self._free_any = np.ascontiguousarray(self._layers.max(axis=0))
-        self._per_heading = self._layers.shape[0] == m and m > 1 and not np.array_equal(
-            self._layers.min(axis=0), self._free_any)
+        self._layers = np.ascontiguousarray(padded.reshape(len(padded), -1))
+        self._free_any = np.where((self._layers == K.FREE).any(axis=0), K.FREE,
+                                  np.where((self._layers == K.BLOCKED).all(axis=0), K.BLOCKED,
+                                           K.UNKNOWN)).astype(np.uint8)
+        if self._lazy:  # unknown layers cannot be told apart: treat them as per heading
+            self._per_heading = len(self._layers) == m and m > 1
+        else:
+            self._per_heading = len(self._layers) == m and m > 1 and not np.array_equal(
+                self._layers.min(axis=0), self._free_any)
         goals = np.asarray(goals, dtype=np.int64).reshape(-1, 2)
         if len(goals) == 0:
             raise InvalidGoal("at least one goal cell is needed")
@@ -189,6 +227,9 @@ class LatticeSearch:
         self._goal_mask = np.zeros(self._free_any.shape, np.uint8)
         self._goal_mask[self._goal_flat] = 1
         self._goal_xy = (int(goals[0, 0] + PAD), int(goals[0, 1] + PAD))
+        self._goal_box = np.array([goals[:, 0].min(), goals[:, 1].min(), goals[:, 0].max(),
+                                   goals[:, 1].max()], np.int64) + PAD
+        self._exact_distances = bool(exact_distances)
 
         sweep, sweep_n = swept_cells(moves, rule is Diagonal.CORNER_CUTTING)
         turn, turn_lb, dominance = _turn_tables(m, self.k)
@@ -200,20 +241,71 @@ class LatticeSearch:
 
         n_cells = self._free_any.shape[0]
         self._n_states = n_states = n_cells * m
+        # np.zeros maps lazily-zeroed pages: only the states the search touches cost anything
+        self._entry_blocked = np.zeros(n_states, np.uint8)
+        self._rot_blocked = np.zeros(n_states, np.uint8)
+        self._requests = np.zeros((_REQUESTS, 2), np.int64)
+        self._bstate = np.zeros(n_cells, np.uint8)
+        self._bg = np.empty(n_cells, np.float64)
+        self._bheap = kheap.new_heap()
+        self._backward_counts = np.zeros(2, np.int64)  # heap size, expansions (kept by restart)
+        self._world: K.World | None = None  # made by the first add_start (the backward target)
+        self._fresh_forward()
+
+    def _fresh_forward(self) -> None:
+        """A forward search that has expanded nothing (the backward one is kept)."""
+        n_cells = self._free_any.shape[0]
         counters = np.zeros(K.N_COUNTERS, np.int64)
         counters[K.GOAL_STATE] = counters[K.BEST_STATE] = -1
-        # np.zeros maps lazily-zeroed pages: only the states the search touches cost anything
-        self._state = K.State(st=np.zeros(n_states, np.uint8), g=_aligned_empty(n_states),
-                              vdone=np.zeros(n_cells, np.uint8),
-                              bstate=np.zeros(n_cells, np.uint8),
-                              bg=np.empty(n_cells, np.float64), counters=counters,
-                              f_last=np.array([-np.inf]), best_dist=np.array([np.inf]))
+        counters[K.BACKWARD_HEAP_SIZE], counters[K.BACKWARD_EXPANSIONS] = self._backward_counts
+        self._state = K.State(st=np.zeros(self._n_states, np.uint8),
+                              g=_aligned_empty(self._n_states),
+                              vdone=np.zeros(n_cells, np.uint8), bstate=self._bstate,
+                              bg=self._bg, counters=counters, f_last=np.array([-np.inf]),
+                              best_dist=np.array([np.inf]))
         self._heap = kheap.new_heap()
-        self._bheap = kheap.new_heap()
         self._stack = np.empty(256, np.int64)  # the lattice's fast stack, kept between runs
-        self._world: K.World | None = None  # made by the first add_start (the backward target)
         self._status = "running"
         self._virtual: set[int] = set()  # ids of the starts without heading
+
+    # -- validity --
+    def _learn(self, layers: np.ndarray, cells: np.ndarray) -> None:
+        """Find out layer entries ``(layers, padded flat cells)`` through ``validity``."""
+        xy = np.stack([cells % self._wp - PAD, cells // self._wp - PAD], axis=1)
+        free = np.asarray(self._validity(layers.astype(np.int64), xy.astype(np.int64)), bool)
+        if free.shape != (len(cells),):
+            raise ParameterError(f"validity must return {len(cells)} booleans, got shape "
+                                 f"{free.shape}")
+        self._layers[layers, cells] = np.where(free, K.FREE, K.BLOCKED)
+
+    def _settle_free_any(self, cells) -> None:
+        """Decide ``free_any`` at padded flat ``cells``, asking layer by layer (the first free
+        one decides), as few entries as possible."""
+        for c in cells:
+            for layer in range(len(self._layers)):
+                if self._layers[layer, c] == K.UNKNOWN:
+                    self._learn(np.array([layer]), np.array([c]))
+                if self._layers[layer, c] == K.FREE:
+                    self._free_any[c] = K.FREE
+                    break
+            else:
+                self._free_any[c] = K.BLOCKED
+
+    def _answer(self) -> None:
+        """Answer the requests of the last NEED."""
+        n = int(self._state.counters[K.N_REQUESTS])
+        req = np.unique(self._requests[:n], axis=0)
+        entries = req[req[:, 0] >= 0]
+        entries = entries[self._layers[entries[:, 0], entries[:, 1]] == K.UNKNOWN]
+        if len(entries):
+            self._learn(entries[:, 0], entries[:, 1])
+        pending = req[req[:, 0] < 0, 1]
+        self._settle_free_any(pending[self._free_any[pending] == K.UNKNOWN].tolist())
+
+    def _known_layer(self, layer: int, c: int) -> int:
+        if self._layers[layer, c] == K.UNKNOWN:
+            self._learn(np.array([layer]), np.array([c]))
+        return int(self._layers[layer, c])
 
     # -- setup --
     def add_start(self, x: int, y: int, heading: int = -1) -> None:
@@ -228,8 +320,12 @@ class LatticeSearch:
             raise ParameterError(f"start heading must be -1 or in [0, {self.headings}), got "
                                  f"{heading}")
         c = (y + PAD) * self._wp + x + PAD
+        if self._free_any[c] == K.UNKNOWN and (heading < 0 or not self._per_heading):
+            self._settle_free_any([c])
         layer = heading if (self._per_heading and heading >= 0) else 0
-        if self._layers[layer, c] == 0 and (heading >= 0 or self._free_any[c] == 0):
+        blocked = (self._free_any[c] == K.BLOCKED if heading < 0 else
+                   self._known_layer(layer, c) == K.BLOCKED)
+        if blocked:
             raise InvalidStart(f"start ({x}, {y}) is in collision")
         state = self._state
         if self._world is None:
@@ -238,8 +334,12 @@ class LatticeSearch:
                 per_heading=self._per_heading, goal_mask=self._goal_mask,
                 goal_x=self._goal_xy[0], goal_y=self._goal_xy[1],
                 use_turn_lb=len(self._goal_flat) == 1,
-                target_x=c % self._wp, target_y=c // self._wp)
-            self._seed_backward()
+                target_x=c % self._wp, target_y=c // self._wp, lazy=self._lazy,
+                exact_distances=self._exact_distances, goal_box=self._goal_box,
+                entry_blocked=self._entry_blocked, rot_blocked=self._rot_blocked,
+                requests=self._requests)
+            if self._exact_distances:
+                self._seed_backward()
         if heading < 0:
             s = self._n_states + c  # no state of the array: see _kernels.lattice
             if s in self._virtual:
@@ -263,21 +363,48 @@ class LatticeSearch:
             counters[K.BEST_STATE] = s
 
     def _seed_backward(self) -> None:
-        world, state = self._world, self._state
-        counters = state.counters
-        for gflat in self._goal_flat:
-            if not self._free_any[gflat]:
+        world, counters = self._world, self._state.counters
+        goals = self._goal_flat.tolist()
+        self._settle_free_any([g for g in goals if self._free_any[g] == K.UNKNOWN])
+        for gflat in goals:
+            if self._free_any[gflat] != K.FREE:
                 continue
-            state.bg[gflat] = 0.0
-            state.bstate[gflat] = K.OPEN
+            self._bg[gflat] = 0.0
+            self._bstate[gflat] = K.OPEN
             h = octile(gflat % self._wp - world.target_x, gflat // self._wp - world.target_y)
             self._bheap, counters[K.BACKWARD_HEAP_SIZE] = kheap.heap_push(
                 self._bheap, counters[K.BACKWARD_HEAP_SIZE], h, -0.0, gflat)
 
+    # -- motions found invalid --
+    def _state_id(self, x: int, y: int, heading: int) -> int:
+        if not (0 <= x < self.width and 0 <= y < self.height and 0 <= heading < self.headings):
+            raise ParameterError(f"no lattice state ({x}, {y}, heading {heading})")
+        return (((y + PAD) * self._wp + x + PAD) << self._moves.shift) + heading
+
+    def remove_translation(self, x: int, y: int, heading: int) -> None:
+        """Take the translation *into* state (cell ``(x, y)``, ``heading``) out of the lattice
+        (the move of that heading from the cell behind it). Takes effect at :meth:`restart`."""
+        self._entry_blocked[self._state_id(x, y, heading)] = 1
+
+    def remove_rotation(self, x: int, y: int, heading: int) -> None:
+        """Take the rotation in place at cell ``(x, y)`` between ``heading`` and
+        ``heading + 1`` (either way) out of the lattice. Takes effect at :meth:`restart`."""
+        self._rot_blocked[self._state_id(x, y, heading)] = 1
+
+    def restart(self) -> None:
+        """Search again from nothing expanded, over everything learned: the validity found
+        out, the motions removed and the backward distances are kept (they stay lower bounds
+        when motions are removed). Add the starts again before :meth:`run`."""
+        counters = self._state.counters
+        self._backward_counts[:] = (counters[K.BACKWARD_HEAP_SIZE],
+                                    counters[K.BACKWARD_EXPANSIONS])
+        self._expansions_before = self.total_expansions
+        self._fresh_forward()
+
     # -- search --
     def run(self, max_expansions: int | None = None) -> str:
         """Expand up to ``max_expansions`` states (all needed if None), backward expansions
-        included.
+        included; validity is asked for along the way.
 
         Returns ``"found"``, ``"failed"`` (no path exists) or ``"running"`` (budget used up).
         """
@@ -286,15 +413,28 @@ class LatticeSearch:
         if self._status != "running":
             return self._status
         budget = -1 if max_expansions is None else max(int(max_expansions), 1)
-        status, self._heap, self._bheap, self._stack = K.lattice_run(
-            budget, self._world, self._moves, self._state, self._heap, self._bheap, self._stack)
+        while True:
+            before = self.expansions + self.backward_expansions
+            status, self._heap, self._bheap, self._stack = K.lattice_run(
+                budget, self._world, self._moves, self._state, self._heap, self._bheap,
+                self._stack)
+            if status != K.NEED:
+                break
+            self._answer()
+            if budget > 0:
+                budget = max(budget - (self.expansions + self.backward_expansions - before), 1)
         self._status = _STATUS[status]
         return self._status
 
     @property
     def expansions(self) -> int:
-        """Lattice states closed so far."""
+        """Lattice states closed so far (since the last :meth:`restart`)."""
         return int(self._state.counters[K.EXPANSIONS])
+
+    @property
+    def total_expansions(self) -> int:
+        """Lattice states closed so far, restarts included."""
+        return getattr(self, "_expansions_before", 0) + self.expansions
 
     @property
     def backward_expansions(self) -> int:
