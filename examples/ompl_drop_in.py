@@ -3,7 +3,9 @@
 
 The same SE2 problem (a 1.2 m x 0.7 m rectangular robot in a 30 m x 20 m warehouse with
 narrow doorways, python-fcl collision checking) is solved with RRT*, PRM and ImprovedAStar
-through ``og.SimpleSetup``; each solution is then simplified by OMPL's path simplifier.
+through ``og.SimpleSetup``, and once more with ImprovedAStar "the hard way" (a problem
+definition and the planner's own ``setup()`` and ``solve()``, as OMPL's
+``RigidBodyPlanning.py`` does); each solution is then simplified by OMPL's path simplifier.
 Prints a comparison table and draws one figure.
 
     python examples/ompl_drop_in.py --time 2 --plot out/ompl_drop_in.png
@@ -17,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import shapely
+from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
@@ -46,18 +49,38 @@ def make_problem():
     return grid, world, footprint
 
 
-def plan(si, planner, start, goal, solve_time: float, simplify_time: float) -> dict:
-    """Solve with one planner, simplify, and measure what the comparison prints."""
+def solve_with_simple_setup(si, planner, start, goal, solve_time: float):
+    """OMPL's usual way: a SimpleSetup holds the problem and the planner."""
     ss = og.SimpleSetup(si)
     ss.setStartAndGoalStates(start, goal, 0.5)
     ss.setPlanner(planner)
-    t0 = time.perf_counter()
     status = ss.solve(solve_time)
+    return status, (og.PathGeometric(ss.getSolutionPath()) if ss.haveExactSolutionPath()
+                    else None)
+
+
+def solve_the_hard_way(si, planner, start, goal, solve_time: float):
+    """OMPL's "hard way": a problem definition handed to the planner itself."""
+    pdef = ob.ProblemDefinition(si)
+    pdef.setStartAndGoalStates(start, goal, 0.5)
+    planner.setProblemDefinition(pdef)
+    planner.setup()
+    status = planner.solve(solve_time)
+    return status, (og.PathGeometric(pdef.getSolutionPath()) if pdef.hasExactSolution()
+                    else None)
+
+
+def plan(si, planner, start, goal, solve_time: float, simplify_time: float,
+         hard_way: bool = False) -> dict:
+    """Solve with one planner, simplify, and measure what the comparison prints."""
+    solve = solve_the_hard_way if hard_way else solve_with_simple_setup
+    t0 = time.perf_counter()
+    status, raw = solve(si, planner, start, goal, solve_time)
     solve_s = time.perf_counter() - t0
-    row = {"planner": planner.getName(), "status": status.asString(), "time": solve_s}
-    if not ss.haveExactSolutionPath():
+    name = planner.getName() + (" (hard way)" if hard_way else "")
+    row = {"planner": name, "status": status.asString(), "time": solve_s}
+    if raw is None:
         return row
-    raw = og.PathGeometric(ss.getSolutionPath())
     simplified = og.PathGeometric(raw)
     simplifier = og.PathSimplifier(si)
     t0 = time.perf_counter()
@@ -130,23 +153,20 @@ def main(argv=None) -> int:
 
     rrtstar = og.RRTstar(si)
     rrtstar.setRange(2.0)  # metres; the default (1/5 of the extent) wastes time on rewiring
-    improved = ImprovedAStar(si, k=2.0)
-    t0 = time.perf_counter()
-    improved.precompute()  # the lattice occupancy per heading; a first solve() would do it
-    layers, height, width = improved.layers.shape
-    print(f"ImprovedAStar: lattice occupancy ({layers} headings x {width} x {height} cells) "
-          f"precomputed in {time.perf_counter() - t0:.2f} s, not included in its time below")
-    chosen = {"rrtstar": rrtstar, "prm": og.PRM(si), "improved": improved}
+    chosen = {"rrtstar": rrtstar, "prm": og.PRM(si), "improved": ImprovedAStar(si, k=2.0)}
     rows = [plan(si, chosen[name], start, goal, args.time, args.simplify_time)
             for name in args.planners]
+    if "improved" in args.planners:
+        rows.append(plan(si, ImprovedAStar(si, k=2.0), start, goal, args.time,
+                         args.simplify_time, hard_way=True))
 
-    print(f"{'planner':<34}{'status':<16}{'time s':>8}{'raw len':>9}{'len':>8}{'xy m':>7}"
+    print(f"{'planner':<58}{'status':<16}{'time s':>8}{'raw len':>9}{'len':>8}{'xy m':>7}"
           f"{'states':>7}{'clear m':>8}  valid")
     for r in rows:
         if "path" not in r:
-            print(f"{r['planner']:<34}{r['status']:<16}{r['time']:>8.3f}")
+            print(f"{r['planner']:<58}{r['status']:<16}{r['time']:>8.3f}")
             continue
-        print(f"{r['planner']:<34}{r['status']:<16}{r['time']:>8.3f}{r['raw_length']:>9.2f}"
+        print(f"{r['planner']:<58}{r['status']:<16}{r['time']:>8.3f}{r['raw_length']:>9.2f}"
               f"{r['length']:>8.2f}{r['xy_length']:>7.2f}{r['states']:>7d}"
               f"{r['clearance']:>8.3f}  {r['valid']}")
     print("len: OMPL's SE2 path length (translation + 0.5 x rotation); xy m: translation only;"

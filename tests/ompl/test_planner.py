@@ -78,7 +78,7 @@ def test_k_zero_sibling_is_plain_astar_length():
     ss = _setup(si, planner, make_state(si, 1.5, 1.5), make_state(si, 38.5, 28.5))
     ref = plan(grid, (1, 1), (38, 28), method="astar")
     assert ss.solve(10.0) == S.EXACT_SOLUTION
-    assert planner.getName() == "LatticeAStar(headings=8)"
+    assert planner.getName() == "LatticeAStar(headings=8,resolution=auto)"
     assert planner.stats.lattice_length == pytest.approx(ref.length)
 
 
@@ -120,7 +120,7 @@ def test_rectangle_goes_through_the_gap_aligned():
     ss = _setup(si, planner, make_state(si, 3.5, 4.5, math.pi / 2),
                 make_state(si, 16.5, 15.5, 0.0))
     assert ss.solve(10.0) == S.EXACT_SOLUTION
-    assert planner.stats.layers == 8
+    assert planner._levels[-1].validity.layers.shape[0] == 8  # per-heading validity
     path = ss.getSolutionPath()
     assert path.check()
     arr = path_to_array(path)
@@ -165,7 +165,7 @@ def test_termination_condition_bounds_the_work():
     status = ss.solve(ob.PlannerTerminationCondition(fires_at_the_fourth_poll))
     assert status in (S.TIMEOUT, S.APPROXIMATE_SOLUTION)
     assert not ss.haveExactSolutionPath()
-    search = planner._search
+    search = planner._levels[-1].search
     assert 0 < search.expansions + search.backward_expansions <= 6000  # the full search: >1M
     if status == S.APPROXIMATE_SOLUTION:
         assert ss.getSolutionPath().check()
@@ -230,7 +230,7 @@ def test_repeated_solve_clear_and_planner_data():
     assert ss.solve(5.0) == S.EXACT_SOLUTION
     cost = planner.stats.lattice_cost
     data = planner.lattice_planner_data()
-    states, parents = planner._search.explored()
+    states, parents = planner._levels[-1].search.explored()
     assert data.numVertices() == len(states) > 0
     assert data.numEdges() == int((parents >= 0).sum())
     assert data.numStartVertices() == 1 and data.numGoalVertices() >= 1
@@ -256,7 +256,7 @@ def test_any_checker_works_and_rejected_motions_are_repaired():
     si.setStateValidityChecker(valid)
     si.setStateValidityCheckingResolution(0.01 / si.getStateSpace().getMaximumExtent())
     si.setup()
-    planner = ImprovedAStar(si, resolution=1.0, max_repairs=200)
+    planner = ImprovedAStar(si, resolution=1.0)
     ss = _setup(si, planner, make_state(si, 2.5, 2.5), make_state(si, 7.5, 2.5))
     assert ss.solve(20.0) == S.EXACT_SOLUTION
     assert planner.stats.repairs > 0
@@ -288,8 +288,8 @@ def test_benchmark_beside_ompl_planners_and_log_loads(tmp_path, monkeypatch):
                        ).fetchall()
     con.close()
     names = {r[0] for r in rows}
-    assert names == {"geometric_ImprovedAStar(k=2,headings=8)", "geometric_RRTConnect",
-                     "geometric_RRTstar", "geometric_PRM"}
+    assert names == {"geometric_ImprovedAStar(k=2,headings=8,resolution=auto)",
+                     "geometric_RRTConnect", "geometric_RRTstar", "geometric_PRM"}
     ours = [r for r in rows if r[0].startswith("geometric_ImprovedAStar")]
     assert len(ours) == 2
     assert all(solved == 1 and clearance > 0 for _, solved, clearance in ours)
@@ -332,6 +332,7 @@ def test_example_runs_and_exits_cleanly(tmp_path):
         env={"PYTHONPATH": str(root / "src"), "PATH": "", "MPLBACKEND": "Agg"},
     )
     assert done.returncode == 0, done.stderr
-    assert "ImprovedAStar(k=2,headings=8)     Exact solution" in done.stdout
+    assert "ImprovedAStar(k=2,headings=8,resolution=auto)" in done.stdout
+    assert "Exact solution" in done.stdout
     assert figure.stat().st_size > 10_000
     assert done.stderr == "", done.stderr

@@ -381,7 +381,7 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
                 continue
         else:
             s, f_min, tie, hn = pop(heap, hn)
-            if s < n_states and (st[s] & 3 == CLOSED or -tie != g[s]):
+            if s < n_states and (st[s] & 3 == CLOSED or abs(tie) != g[s]):
                 continue
         virtual = s >= n_states  # a start without heading
         c = s - n_states if virtual else s >> shift
@@ -498,7 +498,10 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
                     stack[sn] = t
                     sn += 1
                 else:
-                    heap, hn = push(heap, hn, f, -ng, t)
+                    # ties go to larger g (deeper first); among states that reach no goal
+                    # (key inf) to smaller g: Dijkstra's order, so that the tree path to the
+                    # closest approach (the approximate solution) is a shortest one
+                    heap, hn = push(heap, hn, f, ng if f == INF else -ng, t)
     counters[HEAP_SIZE] = hn
     counters[STACK_SIZE] = 0
     return FAILED, heap, bheap, stack

@@ -1,23 +1,38 @@
 """``ImprovedAStar``: the improved A* as an OMPL planner over a discretised SE2 lattice.
 
-The planner searches :class:`~improved_astar.search.LatticeSearch` (cells x incoming
-headings, the angle-change penalty in the path cost) and returns an ``og.PathGeometric``
-whose every segment is a pure translation (yaw along the motion) or a pure rotation in
-place, which is exactly what the lattice validated. Every segment is then re-checked with
-``si.checkMotion``; a lattice move or rotation that fails is removed from the lattice and
-the search repeated, so a returned exact path always passes ``path.check()``.
+The contract is OMPL's:
 
-Lattice geometry: the cells of the checker's grid for :class:`FCLValidityChecker` worlds
-built from a grid and for :class:`GridValidityChecker`, else a grid over the space's bounds
-with cell size ``resolution``. Occupancy per heading comes from
-:func:`~improved_astar.ompl.occupancy.free_layers` (FCL only near obstacles) for our checker, or
-from ``si.isValid`` at every cell centre and heading for any other checker.
+* It asks the space information at plan time and lazily: a lattice state (cell centre,
+  heading) is checked with ``si.isValid`` when the search first reads it, a motion with
+  ``si.checkMotion`` (and a dense check of our own at a tenth of OMPL's resolution) when it
+  lies on a path about to be returned; each at most once per problem
+  (:class:`~improved_astar.ompl.lattice.LatticeValidity`). Our own checkers answer for the
+  whole lattice at once, vectorised, with the same answers.
+* ``clear()`` forgets everything; so does a change of the space information (its checker or
+  bounds) or of the problem (its start and goal states). Otherwise consecutive ``solve()``
+  calls continue the same work. Each run of ``ot.Benchmark`` starts from a cleared planner.
+* It honours the termination condition (``solve(ptc)``, or ``solve(seconds)``, from Python and
+  from C++) and logs through OMPL's logging.
+* Resolution: a user-set ``resolution`` fixes the lattice; otherwise it starts from
+  :func:`~improved_astar.ompl.lattice.default_resolution` and halves it while the lattice has
+  no path (resolution completeness), up to ``MAX_CELLS`` cells.
+* A motion found invalid is removed from the lattice and the search repeats over everything
+  it learned (like OMPL's LazyPRM); the termination condition is the only limit.
+* No exact path: the best approximate one, to the explored state nearest the goal, traced
+  through the search tree (status APPROXIMATE_SOLUTION, with a warning).
 
-OMPL wheel limits (ompl 2.0.1): a Python ``getPlannerData`` override crashes the
-interpreter when C++ (SimpleSetup, Benchmark) calls it, so the explored lattice is available
-from :meth:`ImprovedAStar.lattice_planner_data` instead; planner parameters cannot be
-declared (``ParamSet`` is not bound), so ``k`` and ``headings`` are part of the planner's
-name and thus of benchmark logs.
+Paths are pure rotations in place and pure translations, yaw along the motion (the space's
+own interpolation between their states); the planner refuses SE2 spaces with motions of their
+own (Dubins, Reeds-Shepp). Settings that change results are part of the default name
+(``ImprovedAStar(k=2,headings=8,resolution=auto)``), so two configurations never merge in a
+benchmark database.
+
+Limits of the ompl 2.0.1 wheel: ``ParamSet`` and ``PlannerSpecs`` are not bound, so the
+parameters cannot be declared and ``printProperties()`` keeps OMPL's default specs (it says
+"no approximate solutions"; overriding it in Python makes C++ callers such as
+``ot.Benchmark`` fail with ``std::bad_cast``); a Python override of ``getPlannerData``
+crashes when C++ calls it, so the explored lattice is
+:meth:`ImprovedAStar.lattice_planner_data`.
 """
 
 from __future__ import annotations
@@ -28,44 +43,45 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from ompl import base as ob
-from ompl import geometric as og
+from ompl import util as ou
 
 from .._enum import choice
-from ..errors import InvalidGoal, InvalidStart, ParameterError
-from ..maps import GridMap
+from ..errors import InvalidStart, ParameterError
 from ..search.lattice import LatticeResult, LatticeSearch
 from ..search.moves import heading_yaws, lattice_moves
 from ..search.options import DEFAULT_K, Diagonal, penalty_scale
-from .occupancy import free_layers
-from .spaces import array_to_path, space_bounds, space_kind
-from .validity import FCLValidityChecker, GridValidityChecker
+from .lattice import Lattice, LatticeValidity, default_resolution
+from .spaces import array_to_path, set_state, space_kind
 
-__all__ = ["ImprovedAStar", "LatticeAStar"]
+__all__ = ["MAX_CELLS", "ImprovedAStar", "LatticeAStar", "SolveStats"]
 
 _STATUS = ob.PlannerStatus
-_GENERIC_CELLS = 128  # cells along the longer side when nothing defines the lattice
+#: Refinement stops before a lattice of more cells (each costs ~9 bytes per heading).
+MAX_CELLS = 4_000_000
+_CHUNK_SECONDS = 0.01  # the search runs in chunks of about this long between ptc polls
 
 
 @dataclass
 class SolveStats:
-    """What the last :meth:`ImprovedAStar.solve` did (times in seconds)."""
+    """What the planner has done for the current problem (times in seconds): ``levels`` the
+    resolutions searched, ``state_checks`` / ``motion_checks`` the calls to ``si.isValid`` /
+    ``si.checkMotion`` it made, ``repairs`` the motions it removed."""
 
-    precompute_s: float = 0.0
-    search_s: float = 0.0
     total_s: float = 0.0
     expansions: int = 0
     repairs: int = 0
+    state_checks: int = 0
+    motion_checks: int = 0
+    levels: list[float] = field(default_factory=list)
     lattice_cost: float = math.inf
     lattice_length: float = math.inf
     status: str = ""
-    lattice_cells: tuple[int, int] = (0, 0)
-    layers: int = 0
     notes: list[str] = field(default_factory=list)
 
 
 @dataclass
 class _Start:
-    state: np.ndarray  # [x, y, yaw]
+    pose: tuple[float, float, float]
     cell: tuple[int, int]
     heading: int
 
@@ -73,8 +89,178 @@ class _Start:
 @dataclass
 class _Goal:
     cell: tuple[int, int]
-    anchor: np.ndarray | None  # exact goal state [x, y, yaw] to finish at, or None
-    yaw: float | None  # yaw to rotate to at the cell centre (None: keep the arrival yaw)
+    anchor: tuple[float, float, float] | None  # the exact goal state to finish at, or None
+    yaw: float | None  # the yaw to turn to at the cell centre (None: keep the arrival yaw)
+
+
+class _Level:
+    """One lattice resolution of one problem: its validity, starts, goals and search."""
+
+    def __init__(self, planner: ImprovedAStar, lattice: Lattice, raw_starts, goal):
+        self.planner = planner
+        self.lattice = lattice
+        si = planner.getSpaceInformation()
+        self.validity = LatticeValidity(si, lattice)
+        self.starts = self._starts(raw_starts)
+        self.goals = self._goals(si, goal)
+        self.search: LatticeSearch | None = None
+        self.status = "running"
+        self.new_search()
+
+    # -- starts and goals --
+    def _starts(self, raw_starts) -> list[_Start | None]:
+        lat, out = self.lattice, []
+        for pose in raw_starts:
+            cell = lat.cell_of(pose[0], pose[1])
+            if cell is None:
+                continue
+            heading = -1
+            if lat.se2 and self.planner.turn_from_start_yaw:
+                heading = _nearest_heading(lat.headings, pose[2])
+            out.append(_Start(pose, cell, heading))
+        return out
+
+    def _goals(self, si, goal) -> list[_Goal | None]:
+        lat, out, seen = self.lattice, [], set()
+        anchors = []
+        if isinstance(goal, ob.GoalStates):
+            anchors = [goal.getState(i) for i in range(goal.getStateCount())]
+        elif isinstance(goal, ob.GoalState):
+            anchors = [goal.getState()]
+        probe = si.allocState()
+        if anchors:
+            threshold = goal.getThreshold()
+            for a in anchors:
+                if not (si.satisfiesBounds(a) and si.isValid(a)):
+                    continue
+                pose = _pose_of(a, lat.se2)
+                cell = lat.cell_of(pose[0], pose[1])
+                if cell is not None and cell not in seen:
+                    out.append(_Goal(cell, pose, None))
+                    seen.add(cell)
+                # cells whose centre (with the anchor's yaw) already satisfies the goal
+                r = int(math.ceil(threshold / lat.resolution)) + 1 if threshold > 1e-9 else 0
+                ax, ay = lat.cell_of(pose[0], pose[1]) or (-10**9, -10**9)
+                for yy in range(max(0, ay - r), min(lat.height, ay + r + 1)):
+                    for xx in range(max(0, ax - r), min(lat.width, ax + r + 1)):
+                        if (xx, yy) in seen:
+                            continue
+                        set_state(probe, *lat.centre(xx, yy), pose[2], se2=lat.se2)
+                        if goal.isSatisfied(probe):
+                            out.append(_Goal((xx, yy), None, pose[2] if lat.se2 else None))
+                            seen.add((xx, yy))
+            return out
+        # any other goal: the cell centres that satisfy it with some heading (validity is
+        # the search's business)
+        yaws = [lat.yaw(h) for h in range(lat.headings)] if lat.se2 else [0.0]
+        for y in range(lat.height):
+            for x in range(lat.width):
+                for yaw in yaws:
+                    set_state(probe, *lat.centre(x, y), yaw, se2=lat.se2)
+                    if goal.isSatisfied(probe):
+                        out.append(_Goal((x, y), None, yaw if lat.se2 else None))
+                        break
+        return out
+
+    def new_search(self) -> None:
+        """(Re)start the search over what is known: the starts and goals still usable."""
+        goal_cells = sorted({g.cell for g in self.goals if g is not None})
+        usable = [s for s in self.starts if s is not None]
+        if not goal_cells or not usable:
+            self.search, self.status = None, "failed"
+            return
+        if self.search is None:
+            p = self.planner
+            self.search = LatticeSearch(self.validity.layers, np.array(goal_cells, np.int64),
+                                        headings=p.headings, k=p.k, diagonal=p.diagonal,
+                                        validity=self.validity.states,
+                                        exact_distances=not self.validity.lazy)
+        else:
+            self.search.restart()
+        added = 0
+        for s in usable:
+            try:
+                self.search.add_start(s.cell[0], s.cell[1], s.heading)
+                added += 1
+            except InvalidStart:
+                continue
+        self.status = "running" if added else "failed"
+
+    # -- the search --
+    def run(self, ptc) -> None:
+        """Search in chunks of about ``_CHUNK_SECONDS`` until it ends or ``ptc`` fires."""
+        chunk = 2000
+        while self.status == "running" and not ptc():
+            t = time.perf_counter()
+            self.status = self.search.run(max_expansions=chunk)
+            dt = time.perf_counter() - t
+            if dt < _CHUNK_SECONDS / 2:
+                chunk *= 2
+            elif dt > 2 * _CHUNK_SECONDS and chunk > 250:
+                chunk //= 2
+
+    # -- paths --
+    def poses(self, res: LatticeResult, with_goal: bool = True):
+        """The poses ``(x, y, yaw)`` of a lattice path, one per elementary motion, and for
+        each the lattice element whose motion leads into it (for repairs)."""
+        lat, cells = self.lattice, res.cells
+        first = (int(cells[0][0]), int(cells[0][1]))
+        index = next(i for i, s in enumerate(self.starts) if s is not None and s.cell == first
+                     and (s.heading == res.headings[0] or res.headings[0] < 0))
+        start = self.starts[index]
+        poses, tags = [start.pose], [("start", index)]
+        x, y = lat.centre(*cells[0])
+        yaw = start.pose[2]
+        if abs(x - start.pose[0]) > 1e-12 or abs(y - start.pose[1]) > 1e-12:
+            poses.append((x, y, yaw))
+            tags.append(("start", index))
+        heading = start.heading if start.heading >= 0 else None
+        for i in range(1, len(cells)):
+            h = int(res.headings[i])
+            cx, cy = int(cells[i - 1][0]), int(cells[i - 1][1])
+            if lat.se2 and h != heading:
+                for pose, unit in _rotation(lat, x, y, yaw, h, heading):
+                    poses.append(pose)
+                    tags.append(("rot", cx, cy, unit) if unit is not None else ("start", index))
+                yaw = lat.yaw(h)
+            heading = h
+            x, y = lat.centre(*cells[i])
+            poses.append((x, y, yaw if lat.se2 else 0.0))
+            tags.append(("move", int(cells[i][0]), int(cells[i][1]), h))
+        if with_goal:
+            end = (int(cells[-1][0]), int(cells[-1][1]))
+            g_idx = next(i for i, g in enumerate(self.goals) if g is not None and g.cell == end)
+            g = self.goals[g_idx]
+            target = g.yaw
+            if g.anchor is not None:
+                if abs(g.anchor[0] - x) > 1e-12 or abs(g.anchor[1] - y) > 1e-12:
+                    poses.append((g.anchor[0], g.anchor[1], yaw))
+                    tags.append(("goal", g_idx))
+                x, y, target = g.anchor
+            if lat.se2 and target is not None and \
+                    abs(math.remainder(target - yaw, 2 * math.pi)) > 1e-12:
+                for pose in _turn_to(lat.headings, x, y, yaw, target):
+                    poses.append(pose)
+                    tags.append(("goal", g_idx))
+        return poses, tags
+
+    def first_invalid(self, poses) -> int | None:
+        for i in range(1, len(poses)):
+            if not self.validity.motion_valid(poses[i - 1], poses[i]):
+                return i
+        return None
+
+    def remove(self, tag) -> None:
+        """Take the element whose motion was found invalid out of the lattice."""
+        kind = tag[0]
+        if kind == "start":
+            self.starts[tag[1]] = None
+        elif kind == "goal":
+            self.goals[tag[1]] = None
+        elif kind == "move":
+            self.search.remove_translation(*tag[1:])
+        else:
+            self.search.remove_rotation(*tag[1:])
 
 
 class ImprovedAStar(ob.Planner):
@@ -83,529 +269,253 @@ class ImprovedAStar(ob.Planner):
     Parameters
     ----------
     si
-        An ``SpaceInformation`` over ``SE2StateSpace`` or ``RealVectorStateSpace(2)``
-        (:class:`~improved_astar.errors.ParameterError` otherwise). Any validity checker works.
+        A ``SpaceInformation`` over ``SE2StateSpace`` or ``RealVectorStateSpace(2)``
+        (:class:`~improved_astar.errors.ParameterError` otherwise). Any validity checker.
     k
         Penalty scale of the angle-change cost (>= 0; 0 is plain A* on the lattice).
     headings
         8 or 16 lattice headings.
     diagonal
-        ``"no-corner-cutting"`` (default) or ``"corner-cutting"`` (see :func:`plan`).
+        ``"no-corner-cutting"`` (default) or ``"corner-cutting"`` (see
+        :class:`~improved_astar.search.options.Diagonal`).
     resolution
-        Lattice cell size in metres; default: the checker's grid cells, else the longer
-        side of the bounds / 128.
+        Lattice cell size in metres, fixed; default None: from the problem, refined while the
+        lattice has no path (see the module docstring).
     turn_from_start_yaw
         SE2 only: the first move pays the turn from the start yaw's nearest heading (True)
-        or turns for free (False, like :func:`plan`).
-    max_repairs
-        How many lattice elements a solve may remove after ``checkMotion`` rejections.
+        or turns for free (False, like :func:`~improved_astar.search.plan.plan`).
     name
-        Planner name; default ``"ImprovedAStar(k=..,headings=..)"``.
+        Planner name; default ``"ImprovedAStar(k=..,headings=..,resolution=..)"`` with every
+        non-default setting that changes results.
     """
 
     def __init__(self, si: ob.SpaceInformation, k: float = DEFAULT_K, headings: int = 8, *,
                  diagonal: Diagonal | str = Diagonal.NO_CORNER_CUTTING,
                  resolution: float | None = None, turn_from_start_yaw: bool = True,
-                 max_repairs: int = 64, name: str | None = None):
+                 name: str | None = None):
         kf = penalty_scale(k)
         lattice_moves(headings)  # ParameterError for anything but 8 or 16
-        diagonal = choice(Diagonal, diagonal, "diagonal")
-        if resolution is not None and not (math.isfinite(resolution) and resolution > 0):
+        rule = choice(Diagonal, diagonal, "diagonal")
+        if resolution is not None and not (isinstance(resolution, int | float)
+                                           and math.isfinite(resolution) and resolution > 0):
             raise ParameterError(f"resolution must be a positive number, got {resolution!r}")
-        kind = space_kind(si)  # ParameterError for unsupported spaces
-        super().__init__(si, name or self._default_name(kf, headings))
+        space_kind(si)  # ParameterError for unsupported spaces, naming them
         self.k = kf
         self.headings = int(headings)
-        self.diagonal = diagonal
-        self.resolution = resolution
+        self.diagonal = rule
+        self.resolution = None if resolution is None else float(resolution)
         self.turn_from_start_yaw = bool(turn_from_start_yaw)
-        self.max_repairs = int(max_repairs)
-        self._se2 = kind == "se2"
-        self._yaws = heading_yaws(self.headings)
-        self._moves = lattice_moves(self.headings)
-        self._cache_checker = None
-        self._grid: GridMap | None = None
-        self._layers: np.ndarray | None = None
-        self._search: LatticeSearch | None = None
-        self._goal_cells: np.ndarray | None = None
-        self.last_result: LatticeResult | None = None
-        self.stats = SolveStats()
+        super().__init__(si, name or self._default_name())
+        self._forget()
 
-    @staticmethod
-    def _default_name(k: float, headings: int) -> str:
-        return f"ImprovedAStar(k={k:g},headings={headings})"
+    def _default_name(self) -> str:
+        parts = [f"k={self.k:g}", f"headings={self.headings}",
+                 f"resolution={'auto' if self.resolution is None else f'{self.resolution:g}'}"]
+        if self.diagonal is not Diagonal.NO_CORNER_CUTTING:
+            parts.append(str(self.diagonal))
+        if not self.turn_from_start_yaw:
+            parts.append("turn_from_start_yaw=False")
+        return f"{type(self).__name__}({','.join(parts)})"
+
+    def _forget(self) -> None:
+        self._levels: list[_Level] = []
+        self._key = None
+        self._solution: list | None = None
+        self.stats = SolveStats()
+        self.last_result: LatticeResult | None = None
 
     # -- OMPL interface -----------------------------------------------------------------
     def clear(self) -> None:
+        """Forget everything: the next ``solve()`` starts from scratch (OMPL's contract)."""
         # super().clear() resets the planner input states; without it a benchmark's next
-        # run sees no start state. The lattice occupancy depends only on si: kept.
+        # run sees no start state
         super().clear()
-        self._search = None
-        self._goal_cells = None
-        self.last_result = None
+        self._forget()
 
-    def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
+    def solve(self, ptc_or_seconds, check_interval: float = 0.0) -> ob.PlannerStatus:
+        """``solve(ptc)`` (a termination condition, also when OMPL calls it) or
+        ``solve(seconds)``."""
+        if isinstance(ptc_or_seconds, int | float) and not isinstance(ptc_or_seconds, bool):
+            ptc = ob.timedPlannerTerminationCondition(float(ptc_or_seconds))
+        elif isinstance(ptc_or_seconds, ob.PlannerTerminationCondition):
+            ptc = ptc_or_seconds
+        elif callable(ptc_or_seconds):
+            ptc = ob.PlannerTerminationCondition(ptc_or_seconds, check_interval) \
+                if check_interval > 0 else ob.PlannerTerminationCondition(ptc_or_seconds)
+        else:
+            raise ParameterError("solve() takes a termination condition or seconds, got "
+                                 f"{ptc_or_seconds!r}")
         t0 = time.perf_counter()
-        self.stats = SolveStats()
-        try:
-            status = self._solve(ptc)
-        except (InvalidStart, InvalidGoal) as err:  # inputs the lattice cannot take
-            self.stats.notes.append(str(err))
-            status = _STATUS(_STATUS.INVALID_START if isinstance(err, InvalidStart) else
-                             _STATUS.INVALID_GOAL)
-        self.stats.total_s = time.perf_counter() - t0
+        status = self._solve(ptc)
+        self.stats.total_s += time.perf_counter() - t0
         self.stats.status = status.asString()
         return status
 
-    @property
-    def layers(self) -> np.ndarray | None:
-        """The cached lattice occupancy, bool ``(L, H, W)`` (None before precomputation)."""
-        return self._layers
-
-    @property
-    def lattice_grid(self) -> GridMap | None:
-        """The grid whose cells are the lattice's (None before precomputation)."""
-        return self._grid
-
-    # -- precomputation -----------------------------------------------------------------
-    def precompute(self, ptc=None) -> bool:
-        """Build the lattice occupancy now (also done by the first solve). ``ptc`` (any
-        callable returning True to stop) is polled; returns False when it stopped."""
-        si = self.getSpaceInformation()
-        checker = si.getStateValidityChecker()
-        if self._layers is not None and checker is self._cache_checker:
-            return True
-        t0 = time.perf_counter()
-        stop = (lambda: bool(ptc())) if ptc is not None else None
-        grid, layers = self._build_layers(si, checker, stop)
-        self.stats.precompute_s = time.perf_counter() - t0
-        if layers is None:
-            return False
-        self._grid, self._layers, self._cache_checker = grid, layers, checker
-        return True
-
-    def _build_layers(self, si, checker, stop):
-        yaws = self._yaws if self._se2 else np.zeros(1)
-        if self.resolution is None and isinstance(checker, FCLValidityChecker) and \
-                checker.world.grid is not None:
-            grid = checker.world.grid
-            layers = free_layers(checker.world, checker.footprint, self.headings, grid=grid,
-                                 should_stop=stop)
-        elif self.resolution is None and isinstance(checker, GridValidityChecker):
-            grid = checker._grid
-            layers = grid.free[None].copy()
-        else:
-            grid = self._bounds_grid(si)
-            if isinstance(checker, FCLValidityChecker):
-                layers = free_layers(checker.world, checker.footprint, self.headings,
-                                     grid=grid, should_stop=stop)
-            else:
-                layers = self._layers_from_checker(si, grid, yaws, stop)
-        if layers is None:
-            return grid, None
-        return grid, layers & self._inside_bounds(si, grid)[None]
-
-    def _bounds_grid(self, si) -> GridMap:
-        (x0, y0), (x1, y1) = space_bounds(si)
-        res = self.resolution or max(x1 - x0, y1 - y0) / _GENERIC_CELLS
-        w = max(1, int(math.floor((x1 - x0) / res + 1e-9)))
-        h = max(1, int(math.floor((y1 - y0) / res + 1e-9)))
-        return GridMap(np.zeros((h, w), bool), resolution=res, origin=(x0, y0))
-
-    @staticmethod
-    def _inside_bounds(si, grid: GridMap) -> np.ndarray:
-        (x0, y0), (x1, y1) = space_bounds(si)
-        cx = grid.origin[0] + (np.arange(grid.width) + 0.5) * grid.resolution
-        cy = grid.origin[1] + (np.arange(grid.height) + 0.5) * grid.resolution
-        return ((cy >= y0) & (cy <= y1))[:, None] & ((cx >= x0) & (cx <= x1))[None, :]
-
-    def _layers_from_checker(self, si, grid: GridMap, yaws, stop):
-        """Ask si.isValid at every cell centre (and heading, for SE2): any checker works."""
-        layers = np.zeros((len(yaws), grid.height, grid.width), bool)
-        state = si.allocState()
-        n = 0
-        for y in range(grid.height):
-            cy = grid.origin[1] + (y + 0.5) * grid.resolution
-            for x in range(grid.width):
-                cx = grid.origin[0] + (x + 0.5) * grid.resolution
-                for j, yaw in enumerate(yaws):
-                    self._set(state, cx, cy, yaw)
-                    layers[j, y, x] = si.isValid(state)
-                n += 1
-                if stop is not None and n % 256 == 0 and stop():
-                    return None
-        return layers
-
     # -- the solve ------------------------------------------------------------------------
+    def _log(self, text: str, warn: bool = False) -> None:
+        self.stats.notes.append(text)
+        (ou.OMPL_WARN if warn else ou.OMPL_INFORM)(f"{self.getName()}: {text}")
+
+    def _problem(self, si, pdef):
+        """The starts (valid ones, from the planner input states) and what identifies the
+        problem: a change of any of it starts over."""
+        pis = self.getPlannerInputStates()
+        pis.restart()
+        starts = []
+        while (st := pis.nextStart()) is not None:
+            starts.append(_pose_of(st, space_kind(si) == "se2"))
+        goal = pdef.getGoal()
+        se2 = space_kind(si) == "se2"
+        goal_key = None
+        if isinstance(goal, ob.GoalStates):
+            goal_key = tuple(_pose_of(goal.getState(i), se2)
+                             for i in range(goal.getStateCount())) + (goal.getThreshold(),)
+        elif isinstance(goal, ob.GoalState):
+            goal_key = (_pose_of(goal.getState(), se2), goal.getThreshold())
+        bounds = si.getStateSpace().getBounds()
+        key = (id(si), id(si.getStateValidityChecker()), tuple(bounds.low), tuple(bounds.high),
+               si.getStateValidityCheckingResolution(), id(pdef), id(goal), goal_key,
+               tuple(starts))
+        return starts, goal, key
+
     def _solve(self, ptc) -> ob.PlannerStatus:
         si = self.getSpaceInformation()
         pdef = self.getProblemDefinition()
         if pdef is None:
-            self.stats.notes.append("no problem definition")
+            self._log("no problem definition", warn=True)
             return _STATUS(_STATUS.ABORT)
-        goal = pdef.getGoal()
-        if goal is None:
-            self.stats.notes.append("no goal")
+        if pdef.getGoal() is None:
+            self._log("no goal", warn=True)
             return _STATUS(_STATUS.INVALID_GOAL)
-        # The planner input states hand out valid, in-bounds starts; restart() makes every
-        # solve see all of them. (pdef.getStartState() must not be used: in this wheel its
-        # result owns the state and freeing it corrupts the problem definition.)
-        pis = self.getPlannerInputStates()
-        pis.restart()
-        raw_starts = []
-        while (st := pis.nextStart()) is not None:
-            raw_starts.append(st)
-        if not raw_starts:
-            self.stats.notes.append("no valid start state")
-            return _STATUS(_STATUS.INVALID_START)
-        if ptc() or not self.precompute(ptc):
-            return _STATUS(_STATUS.TIMEOUT)
-        grid, layers = self._grid, self._layers.copy()  # repairs edit the copy only
-        self.stats.lattice_cells = (grid.width, grid.height)
-        self.stats.layers = len(layers)
-
-        starts = self._snap_starts(si, grid, layers, raw_starts)
+        starts, goal, key = self._problem(si, pdef)
         if not starts:
-            self.stats.notes.append("no start state connects to a free lattice cell")
+            self._log("no valid start state", warn=True)
             return _STATUS(_STATUS.INVALID_START)
-        goals = self._goal_cells_of(si, goal, grid, layers, ptc)
-        if goals is None:
-            return _STATUS(_STATUS.TIMEOUT)
-        if not goals:
-            self.stats.notes.append("no valid goal state or goal cell")
-            return _STATUS(_STATUS.INVALID_GOAL)
-
-        t_search = time.perf_counter()
-        timed_out = False
-        best_prefix: list | None = None
-        while True:
-            search = self._new_search(layers, starts, goals)
-            if search is None:
-                break
-            self._search = search
-            timed_out = self._run(search, ptc)
-            res = search.result()
-            self.last_result = res
-            self.stats.expansions += res.expansions
-            if timed_out or not res.found:
-                best_prefix = self._partial(si, grid, res, starts)
-                break
-            poses, tags = self._poses(grid, res, starts, goals)
-            bad = self._first_invalid_motion(si, poses)
-            if bad is None:
-                path = self._merged_path(si, poses, tags)
-                if path is not None and path.check() and goal.isSatisfied(path.getState(
-                        path.getStateCount() - 1)):
-                    self.stats.search_s = time.perf_counter() - t_search
+        if key != self._key:  # a new problem, or a changed one: start over
+            self._forget()
+            self._key = key
+        if self._solution is not None:  # solved already: the same answer again
+            return self._report_exact(si, pdef)
+        if not self._levels:
+            res = self.resolution if self.resolution is not None else default_resolution(si)
+            self._add_level(Lattice.over(si, res, self.headings), starts, goal)
+        while not ptc():
+            level = self._levels[-1]
+            level.run(ptc)
+            self._count()
+            if level.status == "running":
+                continue  # the termination condition fired
+            if level.status == "found":
+                res = level.search.result()
+                poses, tags = level.poses(res)
+                bad = level.first_invalid(poses)
+                self._count()
+                if bad is None:
+                    self.last_result = res
                     self.stats.lattice_cost = res.cost
-                    self.stats.lattice_length = res.length * grid.resolution
-                    pdef.addSolutionPath(path, False, 0.0, self.getName())
-                    return _STATUS(_STATUS.EXACT_SOLUTION)
-                bad = len(poses) - 1  # cannot happen with a consistent checker; be safe
-            if self.stats.repairs >= self.max_repairs or ptc():
-                best_prefix = poses[:bad]
-                timed_out = ptc()
+                    self.stats.lattice_length = res.length * level.lattice.resolution
+                    self._solution = _merged(level, poses, tags)
+                    return self._report_exact(si, pdef)
+                level.remove(tags[bad])
+                self.stats.repairs += 1
+                level.new_search()
+                continue
+            # no path on this lattice
+            if not self._refine(si, starts, goal):
                 break
-            self._repair(tags[bad], layers, starts, goals)
-            self.stats.repairs += 1
-        self.stats.search_s = time.perf_counter() - t_search
-        if best_prefix is not None and len(best_prefix) >= 2:
-            path = array_to_path(si, np.asarray(best_prefix))
+        return self._report_inexact(si, pdef, goal, timed_out=bool(ptc()))
+
+    def _add_level(self, lattice: Lattice, starts, goal) -> None:
+        self._levels.append(_Level(self, lattice, starts, goal))
+        self.stats.levels.append(lattice.resolution)
+
+    def _refine(self, si, starts, goal) -> bool:
+        """A finer lattice after one without a path; False when none is allowed."""
+        current = self._levels[-1].lattice
+        if self.resolution is not None:
+            self._log(f"no path on the lattice at the fixed resolution {current.resolution:g}")
+            return False
+        finer = current.refined(si)
+        if finer.cells > MAX_CELLS:
+            self._log(f"no path down to resolution {current.resolution:g}; a finer lattice "
+                      f"would have {finer.cells} cells (more than {MAX_CELLS})", warn=True)
+            return False
+        self._log(f"no path at resolution {current.resolution:g}: refining to "
+                  f"{finer.resolution:g}")
+        self._add_level(finer, starts, goal)
+        return True
+
+    def _count(self) -> None:
+        st = self.stats
+        st.state_checks = sum(lv.validity.state_checks for lv in self._levels)
+        st.motion_checks = sum(lv.validity.motion_checks for lv in self._levels)
+        st.expansions = sum(lv.search.total_expansions for lv in self._levels
+                            if lv.search is not None)
+
+    def _report_exact(self, si, pdef) -> ob.PlannerStatus:
+        path = array_to_path(si, np.asarray(self._solution, float))
+        pdef.addSolutionPath(path, False, 0.0, self.getName())
+        return _STATUS(_STATUS.EXACT_SOLUTION)
+
+    def _report_inexact(self, si, pdef, goal, timed_out: bool) -> ob.PlannerStatus:
+        best = self._approximate()
+        if best is not None:
+            path = array_to_path(si, np.asarray(best, float))
             last = path.getState(path.getStateCount() - 1)
-            diff = goal.distanceGoal(last) if hasattr(goal, "distanceGoal") else -1.0
-            pdef.addSolutionPath(path, True, float(diff), self.getName())
+            gap = float(goal.distanceGoal(last)) if hasattr(goal, "distanceGoal") else -1.0
+            pdef.addSolutionPath(path, True, gap, self.getName())
+            self._log(f"approximate solution, {gap:.3g} from the goal "
+                      f"({'time is up' if timed_out else 'no path on the lattice'})", warn=True)
             return _STATUS(_STATUS.APPROXIMATE_SOLUTION)
-        return _STATUS(_STATUS.TIMEOUT if timed_out else _STATUS.INFEASIBLE)
+        if timed_out:
+            self._log("no solution found in the time given", warn=True)
+            return _STATUS(_STATUS.TIMEOUT)
+        if not any(g is not None for lv in self._levels for g in lv.goals):
+            self._log("no lattice cell reaches the goal", warn=True)
+            return _STATUS(_STATUS.INVALID_GOAL)
+        self._log("no path on the lattice", warn=True)
+        return _STATUS(_STATUS.INFEASIBLE)
 
-    def _new_search(self, layers, starts, goals) -> LatticeSearch | None:
-        usable = [s for s in starts if s is not None]
-        goal_cells = [g.cell for g in goals if g is not None]
-        if not usable or not goal_cells:
-            return None
-        search = LatticeSearch(layers, np.array(sorted(set(goal_cells)), np.int64),
-                               headings=self.headings, k=self.k, diagonal=self.diagonal)
-        added = 0
-        for s in usable:
+    def _approximate(self):
+        """The valid prefix of the path to the explored state nearest the goal, over every
+        level searched (nearest in metres)."""
+        best, best_gap = None, math.inf
+        for level in self._levels:
+            if level.search is None:
+                continue
+            res = level.search.result()
+            if len(res.cells) == 0:
+                continue
             try:
-                search.add_start(s.cell[0], s.cell[1], s.heading)
-                added += 1
-            except InvalidStart:
-                continue  # this start's cell was removed by a repair
-        if not added:
-            return None
-        self._goal_cells = np.array(goal_cells, np.int64)
-        return search
-
-    @staticmethod
-    def _run(search: LatticeSearch, ptc) -> bool:
-        """Run in chunks sized to about 10 ms, polling ptc in between; True if it fired."""
-        chunk = 2000
-        while True:
-            if ptc():
-                return True
-            t = time.perf_counter()
-            status = search.run(max_expansions=chunk)
-            dt = time.perf_counter() - t
-            if status != "running":
-                return False
-            if dt < 0.005:
-                chunk *= 2
-            elif dt > 0.02 and chunk > 250:
-                chunk //= 2
-
-    # -- starts and goals ---------------------------------------------------------------------
-    def _cell_of(self, grid: GridMap, x: float, y: float) -> tuple[int, int] | None:
-        cx = int(math.floor((x - grid.origin[0]) / grid.resolution))
-        cy = int(math.floor((y - grid.origin[1]) / grid.resolution))
-        if 0 <= cx < grid.width and 0 <= cy < grid.height:
-            return cx, cy
-        return None
-
-    def _centre(self, grid: GridMap, cell) -> tuple[float, float]:
-        return (grid.origin[0] + (cell[0] + 0.5) * grid.resolution,
-                grid.origin[1] + (cell[1] + 0.5) * grid.resolution)
-
-    def _pose_of(self, state) -> np.ndarray:
-        if self._se2:
-            return np.array([state.getX(), state.getY(), state.getYaw()])
-        return np.array([state[0], state[1], 0.0])
-
-    def _set(self, state, x, y, yaw) -> None:
-        if self._se2:
-            state.setXY(x, y)
-            if not -math.pi <= yaw <= math.pi:  # wrap only when needed: keep exact yaws
-                yaw = math.atan2(math.sin(yaw), math.cos(yaw))
-            state.setYaw(yaw)
-        else:
-            state[0] = x
-            state[1] = y
-
-    def _motion_ok(self, si, a: np.ndarray, b: np.ndarray) -> bool:
-        sa, sb = si.allocState(), si.allocState()
-        self._set(sa, *a)
-        self._set(sb, *b)
-        return si.isValid(sb) and si.checkMotion(sa, sb)
-
-    def _nearest_heading(self, yaw: float) -> int:
-        d = np.abs(np.angle(np.exp(1j * (self._yaws - yaw))))
-        return int(np.argmin(d))
-
-    def _snap_starts(self, si, grid, layers, raw_starts) -> list[_Start | None]:
-        starts = []
-        for st in raw_starts:
-            pose = self._pose_of(st)
-            cell = self._cell_of(grid, pose[0], pose[1])
-            if cell is None:
+                poses, _ = level.poses(res, with_goal=False)
+            except StopIteration:
                 continue
-            heading = -1
-            if self._se2 and self.turn_from_start_yaw:
-                heading = self._nearest_heading(pose[2])
-            cx, cy = self._centre(grid, cell)
-            # slide (constant yaw) from the start to its cell centre
-            if not self._motion_ok(si, pose, np.array([cx, cy, pose[2]])):
+            bad = level.first_invalid(poses)
+            poses = poses if bad is None else poses[:bad]
+            if len(poses) < 2:
                 continue
-            starts.append(_Start(pose, cell, heading))
-        return starts
-
-    def _goal_cells_of(self, si, goal, grid, layers, ptc) -> list[_Goal | None] | None:
-        """Goal cells with how to finish in each; None if ptc fired meanwhile."""
-        free_any = layers.any(axis=0)
-        out: list[_Goal | None] = []
-        anchors = []
-        if isinstance(goal, ob.GoalStates):
-            anchors = [goal.getState(i) for i in range(goal.getStateCount())]
-        elif isinstance(goal, ob.GoalState):
-            anchors = [goal.getState()]
-        if anchors:
-            threshold = goal.getThreshold()
-            seen = set()
-            for a in anchors:
-                if not (si.satisfiesBounds(a) and si.isValid(a)):
-                    continue
-                pose = self._pose_of(a)
-                cell = self._cell_of(grid, pose[0], pose[1])
-                if cell is not None and free_any[cell[1], cell[0]]:
-                    out.append(_Goal(cell, pose, None))
-                    seen.add(cell)
-                # cells whose centre (with the anchor's yaw) already satisfies the goal
-                if threshold > 1e-9:
-                    r = int(math.ceil(threshold / grid.resolution)) + 1
-                    ax = int((pose[0] - grid.origin[0]) // grid.resolution)
-                    ay = int((pose[1] - grid.origin[1]) // grid.resolution)
-                    probe = si.allocState()
-                    for yy in range(max(0, ay - r), min(grid.height, ay + r + 1)):
-                        for xx in range(max(0, ax - r), min(grid.width, ax + r + 1)):
-                            if (xx, yy) in seen or not free_any[yy, xx]:
-                                continue
-                            self._set(probe, *self._centre(grid, (xx, yy)), pose[2])
-                            if goal.isSatisfied(probe) and si.isValid(probe):
-                                out.append(_Goal((xx, yy), None, pose[2]))
-                                seen.add((xx, yy))
-            return out
-        # any other goal: every free cell centre that satisfies it (with some heading)
-        probe = si.allocState()
-        yaws = self._yaws if self._se2 else [0.0]
-        ys, xs = np.nonzero(free_any)
-        for i, (x, y) in enumerate(zip(xs.tolist(), ys.tolist(), strict=True)):
-            if i % 4096 == 0 and ptc():
-                return None
-            cx, cy = self._centre(grid, (x, y))
-            for yaw in yaws:
-                self._set(probe, cx, cy, yaw)
-                if goal.isSatisfied(probe) and si.isValid(probe):
-                    out.append(_Goal((x, y), None, float(yaw) if self._se2 else None))
-                    break
-        return out
-
-    # -- from lattice cells to poses ---------------------------------------------------------
-    def _rotation(self, x, y, from_yaw: float, to_heading: int, from_heading: int | None):
-        """Poses rotating in place at (x, y) from ``from_yaw`` to heading ``to_heading`` through
-        every lattice heading in between, along the arc the lattice validated (the shorter
-        one; a reversal turns counter-clockwise)."""
-        if not self._se2:
-            return []
-        m = self.headings
-        a = from_heading if from_heading is not None else self._nearest_heading(from_yaw)
-        steps = (to_heading - a) % m
-        direction = 1 if steps <= m // 2 else -1
-        count = steps if direction == 1 else m - steps
-        out = []
-        if from_heading is None and abs(math.remainder(from_yaw - self._yaws[a], 2 * math.pi)) \
-                > 1e-12:
-            out.append(((x, y, float(self._yaws[a])), ("rot", a)))  # onto the lattice first
-        for i in range(1, count + 1):
-            j = (a + direction * i) % m
-            out.append(((x, y, float(self._yaws[j])), ("rot", j)))
-        return out
-
-    def _poses(self, grid, res: LatticeResult, starts, goals, with_goal: bool = True):
-        """Poses [x, y, yaw] of the solution, one per elementary motion, and for each the
-        lattice element that validated the motion into it (for repairs)."""
-        cells = res.cells
-        first = (int(cells[0][0]), int(cells[0][1]))
-        candidates = [i for i, s in enumerate(starts) if s is not None and s.cell == first]
-        start_idx = next((i for i in candidates if starts[i].heading == res.headings[0]),
-                         candidates[0])
-        start = starts[start_idx]
-        poses = [tuple(start.state)]
-        tags = [("start", start_idx)]
-        x, y = self._centre(grid, cells[0])
-        yaw = float(start.state[2])
-        if abs(x - start.state[0]) > 1e-12 or abs(y - start.state[1]) > 1e-12:
-            poses.append((x, y, yaw))
-            tags.append(("start", start_idx))
-        heading: int | None = None
-        for i in range(1, len(cells)):
-            h = int(res.headings[i])
-            if self._se2 and h != heading:
-                for pose, tag in self._rotation(x, y, yaw, h, heading):
-                    poses.append(pose)
-                    tags.append(("rot", int(cells[i - 1][0]), int(cells[i - 1][1]), tag[1]))
-                yaw = float(self._yaws[h])
-            heading = h
-            x, y = self._centre(grid, cells[i])
-            poses.append((x, y, yaw if self._se2 else 0.0))
-            tags.append(("move", int(cells[i][0]), int(cells[i][1]), h))
-        if with_goal:
-            end = tuple(int(v) for v in cells[-1])
-            g_idx = next(i for i, g in enumerate(goals) if g is not None and g.cell == end)
-            g = goals[g_idx]
-            if g.anchor is not None:
-                if abs(g.anchor[0] - x) > 1e-12 or abs(g.anchor[1] - y) > 1e-12:
-                    poses.append((float(g.anchor[0]), float(g.anchor[1]), yaw))
-                    tags.append(("goal", g_idx))
-                x, y = float(g.anchor[0]), float(g.anchor[1])
-                target = float(g.anchor[2])
-            else:
-                target = g.yaw
-            if self._se2 and target is not None and \
-                    abs(math.remainder(target - yaw, 2 * math.pi)) > 1e-12:
-                poses.extend(self._turn_to(x, y, yaw, target))
-                tags.extend([("goal", g_idx)] * (len(poses) - len(tags)))
-        return poses, tags
-
-    def _turn_to(self, x, y, yaw: float, target: float):
-        """Rotate in place from ``yaw`` to ``target`` in steps no larger than one heading."""
-        diff = math.remainder(target - yaw, 2 * math.pi)
-        n = max(1, int(math.ceil(abs(diff) / (2 * math.pi / self.headings) - 1e-9)))
-        out = [(x, y, yaw + diff * i / n) for i in range(1, n)]
-        return out + [(x, y, target)]  # exactly the target: GoalState thresholds are tiny
-
-    def _first_invalid_motion(self, si, poses) -> int | None:
-        sa, sb = si.allocState(), si.allocState()
-        for i in range(1, len(poses)):
-            self._set(sa, *poses[i - 1])
-            self._set(sb, *poses[i])
-            if not (si.isValid(sb) and si.checkMotion(sa, sb)):
-                return i
-        return None
-
-    def _merged_path(self, si, poses, tags) -> og.PathGeometric | None:
-        """Drop the inner poses of straight runs (same yaw, collinear moves), keeping a merged
-        segment only if checkMotion accepts it as a whole."""
-        keep = [0]
-        i = 0
-        n = len(poses)
-        sa, sb = si.allocState(), si.allocState()
-        while i < n - 1:
-            j = i + 1
-            while j + 1 < n and tags[j][0] == "move" and tags[j + 1][0] == "move" and \
-                    tags[j][3] == tags[j + 1][3]:
-                j += 1
-            if j > i + 1:
-                self._set(sa, *poses[i])
-                self._set(sb, *poses[j])
-                if si.checkMotion(sa, sb):
-                    keep.append(j)
-                else:
-                    keep.extend(range(i + 1, j + 1))
-            else:
-                keep.append(j)
-            i = j
-        return array_to_path(si, np.asarray([poses[k] for k in keep], dtype=float))
-
-    def _repair(self, tag, layers, starts, goals) -> None:
-        """Remove from the lattice the element whose motion checkMotion rejected."""
-        kind = tag[0]
-        if kind == "start":
-            starts[tag[1]] = None
-        elif kind == "goal":
-            goals[tag[1]] = None
-        else:
-            _, x, y, h = tag
-            layer = h if len(layers) > 1 else 0
-            if kind == "move" or len(layers) > 1:
-                layers[layer, y, x] = False
-            else:
-                layers[:, y, x] = False
-
-    def _partial(self, si, grid, res: LatticeResult, starts) -> list | None:
-        """The valid prefix of the best partial path (for an approximate solution)."""
-        if len(res.cells) == 0:
-            return None
-        try:
-            poses, _ = self._poses(grid, res, starts, [], with_goal=False)
-        except StopIteration:
-            return None
-        bad = self._first_invalid_motion(si, poses)
-        return poses if bad is None else poses[:bad]
+            gap = _gap_to_goals(level, poses[-1])
+            if gap < best_gap - 1e-9:
+                best, best_gap = poses, gap
+        return best
 
     # -- planner data -----------------------------------------------------------------------
     def lattice_planner_data(self, data: ob.PlannerData | None = None,
                              max_vertices: int = 200_000) -> ob.PlannerData:
-        """The explored lattice of the last solve as ``ob.PlannerData`` (vertices: closed
-        states at cell centres with their heading's yaw; edges: search-tree parent links;
-        start and goal vertices marked). At most ``max_vertices`` vertices (the first
+        """The explored lattice of the finest level searched as ``ob.PlannerData`` (vertices:
+        closed states at cell centres with their heading's yaw; edges: search-tree parent
+        links; start and goal vertices marked). At most ``max_vertices`` vertices (the first
         closed). Use this instead of ``getPlannerData`` (see the module notes)."""
         si = self.getSpaceInformation()
         if data is None:
             data = ob.PlannerData(si)
-        if self._search is None or self._grid is None:
+        level = next((lv for lv in reversed(self._levels) if lv.search is not None), None)
+        if level is None:
             return data
-        states, parents = self._search.explored()
+        lat = level.lattice
+        states, parents = level.search.explored()
         states, parents = states[:max_vertices], parents[:max_vertices]
-        goal_set = set() if self._goal_cells is None else {tuple(c) for c in
-                                                            self._goal_cells.tolist()}
+        goal_set = {g.cell for g in level.goals if g is not None}
         index = np.empty(len(states), np.int64)
         # PlannerData keys vertices by state address and does not copy them until
         # decoupleFromPlanner(): keep every state alive until then.
@@ -613,8 +523,7 @@ class ImprovedAStar(ob.Planner):
         for i, (x, y, h) in enumerate(states.tolist()):
             st = si.allocState()
             alive.append(st)
-            cx, cy = self._centre(self._grid, (x, y))
-            self._set(st, cx, cy, float(self._yaws[h]) if h >= 0 else 0.0)
+            set_state(st, *lat.centre(x, y), lat.yaw(h) if h >= 0 else 0.0, se2=lat.se2)
             vertex = ob.PlannerDataVertex(st)
             if parents[i] < 0:
                 index[i] = data.addStartVertex(vertex)
@@ -633,5 +542,74 @@ class LatticeAStar(ImprovedAStar):
     """Basic A* on the same lattice (``k = 0``): the baseline for :class:`ImprovedAStar`."""
 
     def __init__(self, si: ob.SpaceInformation, headings: int = 8, **kwargs):
-        kwargs.setdefault("name", f"LatticeAStar(headings={headings})")
         super().__init__(si, 0.0, headings, **kwargs)
+
+    def _default_name(self) -> str:
+        return super()._default_name().replace("k=0,", "")
+
+
+# -- geometry helpers ------------------------------------------------------------------------
+def _pose_of(state, se2: bool) -> tuple[float, float, float]:
+    if se2:
+        return (float(state.getX()), float(state.getY()), float(state.getYaw()))
+    return (float(state[0]), float(state[1]), 0.0)
+
+
+def _nearest_heading(headings: int, yaw: float) -> int:
+    d = np.abs(np.angle(np.exp(1j * (heading_yaws(headings) - yaw))))
+    return int(np.argmin(d))
+
+
+def _rotation(lat: Lattice, x, y, from_yaw: float, to_heading: int, from_heading: int | None):
+    """Poses rotating in place at (x, y) from ``from_yaw`` to heading ``to_heading`` through
+    every lattice heading in between, along the arc the lattice validated (the shorter one; a
+    reversal turns counter-clockwise), each with its unit rotation (the lower heading of the
+    two; None for the turn onto the lattice from a start's own yaw)."""
+    m = lat.headings
+    a = from_heading if from_heading is not None else _nearest_heading(m, from_yaw)
+    out = []
+    if from_heading is None and abs(math.remainder(from_yaw - lat.yaw(a), 2 * math.pi)) > 1e-12:
+        out.append(((x, y, lat.yaw(a)), None))  # onto the lattice first
+    steps = (to_heading - a) % m
+    if 2 * steps > m:
+        steps, step = m - steps, -1
+    else:
+        step = 1
+    h = a
+    for _ in range(steps):
+        unit = h if step == 1 else (h - 1) % m
+        h = (h + step) % m
+        out.append(((x, y, lat.yaw(h)), unit))
+    return out
+
+
+def _turn_to(headings: int, x, y, yaw: float, target: float):
+    """Rotate in place from ``yaw`` to ``target`` in steps no larger than one heading."""
+    diff = math.remainder(target - yaw, 2 * math.pi)
+    n = max(1, int(math.ceil(abs(diff) / (2 * math.pi / headings) - 1e-9)))
+    return [(x, y, yaw + diff * i / n) for i in range(1, n)] + [(x, y, target)]
+
+
+def _gap_to_goals(level: _Level, pose) -> float:
+    """Straight-line distance (metres) from ``pose`` to the nearest goal cell centre."""
+    lat = level.lattice
+    gaps = [math.dist(pose[:2], g.anchor[:2] if g.anchor is not None else lat.centre(*g.cell))
+            for g in level.goals if g is not None]
+    return min(gaps) if gaps else math.inf
+
+
+def _merged(level: _Level, poses, tags) -> list:
+    """The poses without the inner ones of straight runs (same yaw, collinear moves), a
+    merged segment kept only if it is valid as a whole."""
+    keep, i, n = [0], 0, len(poses)
+    while i < n - 1:
+        j = i + 1
+        while j + 1 < n and tags[j][0] == "move" and tags[j + 1][0] == "move" and \
+                tags[j][3] == tags[j + 1][3]:
+            j += 1
+        if j > i + 1 and level.validity.motion_valid(poses[i], poses[j]):
+            keep.append(j)
+        else:
+            keep.extend(range(i + 1, j + 1))
+        i = j
+    return [poses[k] for k in keep]

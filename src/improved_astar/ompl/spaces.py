@@ -53,16 +53,25 @@ def make_space(grid: GridMap, kind: str = "se2") -> ob.StateSpace:
 
 
 def space_kind(space_or_si: ob.StateSpace | ob.SpaceInformation) -> str:
-    """``"se2"`` or ``"r2"`` for the spaces this library supports; ``ParameterError`` otherwise."""
+    """``"se2"`` or ``"r2"`` for the spaces this library supports: ``SE2StateSpace`` (not the
+    bound subclasses with motions of their own: Dubins, Reeds-Shepp, trochoid) and
+    ``RealVectorStateSpace(2)``; :class:`~improved_astar.errors.ParameterError` naming the
+    space otherwise."""
     space = space_or_si
     if isinstance(space_or_si, ob.SpaceInformation):
         space = space_or_si.getStateSpace()
+    kind = type(space)
     if isinstance(space, ob.SE2StateSpace):
+        if kind is not ob.SE2StateSpace and kind.__module__.startswith("ompl"):
+            raise ParameterError(
+                f"{kind.__name__} has motions of its own (curves, not the straight "
+                "translations and rotations in place that improved_astar plans and "
+                "smooths); use SE2StateSpace or RealVectorStateSpace(2)")
         return "se2"
     if isinstance(space, ob.RealVectorStateSpace) and space.getDimension() == 2:
         return "r2"
     raise ParameterError(
-        f"unsupported state space {type(space).__name__}: expected SE2StateSpace or "
+        f"unsupported state space {kind.__name__}: expected SE2StateSpace or "
         "RealVectorStateSpace(2)"
     )
 

@@ -1,18 +1,24 @@
 """OMPL state validity checkers: :class:`GridValidityChecker` (a point robot on a grid's
-cells, the default of :func:`~improved_astar.ompl.spaces.make_space_information`) and
-:class:`FCLValidityChecker` (a real robot footprint against an FCL
+cells, the default of :func:`~improved_astar.ompl.space_information.make_space_information`)
+and :class:`FCLValidityChecker` (a real robot footprint against an FCL
 :class:`~improved_astar.ompl.collision.CollisionWorld`, with a real ``clearance()``).
 
-Neither keeps a reference to the space information (it owns them); bounds are copied.
+Neither keeps a reference to the space information (it owns them); bounds are copied. Both
+also answer for a whole lattice at once (``lattice_layers``: the same answers as ``isValid``
+at every cell centre and heading, vectorised) and name the grid they know (``lattice_grid``),
+which :class:`~improved_astar.ompl.planner.ImprovedAStar` uses instead of asking state by
+state.
 """
 
 from __future__ import annotations
 
+import numpy as np
 from ompl import base as ob
 
 from ..errors import ParameterError
 from ..maps import GridMap
 from .collision import CollisionWorld, Footprint
+from .occupancy import free_layers
 from .spaces import space_bounds, space_kind
 
 __all__ = ["FCLValidityChecker", "GridValidityChecker"]
@@ -41,6 +47,22 @@ class GridValidityChecker(ob.StateValidityChecker):
         if not (0.0 <= mx < g.width and 0.0 <= my < g.height):
             return False
         return not bool(g.occupancy[int(my), int(mx)])
+
+    @property
+    def lattice_grid(self) -> GridMap:
+        return self._grid
+
+    def lattice_layers(self, lattice: GridMap, headings: int) -> np.ndarray:
+        """``(1, H, W)``: :meth:`isValid` at every cell centre of ``lattice`` (any yaw)."""
+        g = self._grid
+        xs = lattice.origin[0] + (np.arange(lattice.width) + 0.5) * lattice.resolution
+        ys = lattice.origin[1] + (np.arange(lattice.height) + 0.5) * lattice.resolution
+        mx = (xs - g.origin[0]) / g.resolution
+        my = (ys - g.origin[1]) / g.resolution
+        inside = ((my >= 0) & (my < g.height))[:, None] & ((mx >= 0) & (mx < g.width))[None, :]
+        ix = np.clip(np.floor(mx).astype(np.int64), 0, g.width - 1)
+        iy = np.clip(np.floor(my).astype(np.int64), 0, g.height - 1)
+        return (inside & ~g.occupancy[iy[:, None], ix[None, :]])[None]
 
 
 class FCLValidityChecker(ob.StateValidityChecker):
@@ -86,3 +108,22 @@ class FCLValidityChecker(ob.StateValidityChecker):
     def clearance(self, state: ob.State) -> float:
         pose = self._pose(state)
         return 0.0 if pose is None else self._robot.distance(*pose)
+
+    @property
+    def lattice_grid(self) -> GridMap | None:
+        return self.world.grid
+
+    def lattice_layers(self, lattice: GridMap, headings: int) -> np.ndarray:
+        """``(L, H, W)``: :meth:`isValid` at every cell centre of ``lattice`` and heading (L = 1
+        for point and circle footprints), from :func:`free_layers` (FCL only near
+        obstacles)."""
+        own = self.world.grid
+        same = own is not None and own.shape == lattice.shape and np.isclose(
+            own.resolution, lattice.resolution) and np.allclose(own.origin, lattice.origin)
+        layers = free_layers(self.world, self.footprint, headings,
+                             grid=own if same else lattice)
+        xs = lattice.origin[0] + (np.arange(lattice.width) + 0.5) * lattice.resolution
+        ys = lattice.origin[1] + (np.arange(lattice.height) + 0.5) * lattice.resolution
+        inside = (((ys >= self._y0) & (ys <= self._y1))[:, None]
+                  & ((xs >= self._x0) & (xs <= self._x1))[None, :])
+        return layers & inside[None]
