@@ -25,6 +25,7 @@ space information or the problem definition changes.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -113,8 +114,15 @@ class Lattice:
         """An empty :class:`GridMap` with the lattice's cells (for vectorised checkers)."""
         return GridMap(np.zeros((self.height, self.width), bool), self.resolution, self.origin)
 
+    @functools.cached_property
+    def yaws(self) -> tuple[float, ...]:
+        """The yaw of each heading (0 for RealVector(2) spaces)."""
+        if not self.se2:
+            return (0.0,) * self.headings
+        return tuple(float(v) for v in heading_yaws(self.headings))
+
     def yaw(self, heading: int) -> float:
-        return float(heading_yaws(self.headings)[heading]) if self.se2 else 0.0
+        return self.yaws[heading]
 
     def centre(self, x: int, y: int) -> tuple[float, float]:
         return (self.origin[0] + (x + 0.5) * self.resolution,
@@ -176,11 +184,9 @@ class LatticeValidity:
     def states(self, layers: np.ndarray, cells: np.ndarray) -> np.ndarray:
         """``(K,)`` bool: is the state of heading ``layers[i]`` at cell ``cells[i]`` valid."""
         lat = self.lattice
-        out = np.empty(len(cells), bool)
-        for i, (layer, (x, y)) in enumerate(zip(layers.tolist(), cells.tolist())):
-            cx, cy = lat.centre(x, y)
-            out[i] = self.pose_valid(cx, cy, lat.yaw(layer))
-        return out
+        yaws, res, (ox, oy) = lat.yaws, lat.resolution, lat.origin
+        return np.array([self.pose_valid(ox + (x + 0.5) * res, oy + (y + 0.5) * res, yaws[layer])
+                         for layer, (x, y) in zip(layers.tolist(), cells.tolist())], bool)
 
     # -- motions --
     def motion_valid(self, a, b) -> bool:

@@ -373,9 +373,11 @@ class ImprovedAStar(ob.Planner):
         elif isinstance(goal, ob.GoalState):
             goal_key = (_pose_of(goal.getState(), se2), goal.getThreshold())
         bounds = si.getStateSpace().getBounds()
-        key = (id(si), id(si.getStateValidityChecker()), tuple(bounds.low), tuple(bounds.high),
-               si.getStateValidityCheckingResolution(), id(pdef), id(goal), goal_key,
-               tuple(starts))
+        # The objects themselves (compared with ``is``; holding them keeps their wrappers,
+        # so OMPL hands out the same ones again), then the values.
+        key = ((si, si.getStateValidityChecker(), pdef, goal),
+               (tuple(bounds.low), tuple(bounds.high),
+                si.getStateValidityCheckingResolution(), goal_key, tuple(starts)))
         return starts, goal, key
 
     def _solve(self, ptc) -> ob.PlannerStatus:
@@ -391,7 +393,7 @@ class ImprovedAStar(ob.Planner):
         if not starts:
             self._log("no valid start state", warn=True)
             return _STATUS(_STATUS.INVALID_START)
-        if key != self._key:  # a new problem, or a changed one: start over
+        if not _same_problem(key, self._key):  # a new problem, or a changed one: start over
             self._forget()
             self._key = key
         if self._solution is not None:  # solved already: the same answer again
@@ -548,7 +550,11 @@ class LatticeAStar(ImprovedAStar):
         return super()._default_name().replace("k=0,", "")
 
 
-# -- geometry helpers ------------------------------------------------------------------------
+# -- helpers ---------------------------------------------------------------------------------
+def _same_problem(a, b) -> bool:
+    if a is None or b is None:
+        return False
+    return all(x is y for x, y in zip(a[0], b[0], strict=True)) and a[1] == b[1]
 def _pose_of(state, se2: bool) -> tuple[float, float, float]:
     if se2:
         return (float(state.getX()), float(state.getY()), float(state.getYaw()))

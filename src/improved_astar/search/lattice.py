@@ -294,13 +294,17 @@ class LatticeSearch:
     def _answer(self) -> None:
         """Answer the requests of the last NEED."""
         n = int(self._state.counters[K.N_REQUESTS])
-        req = np.unique(self._requests[:n], axis=0)
-        entries = req[req[:, 0] >= 0]
-        entries = entries[self._layers[entries[:, 0], entries[:, 1]] == K.UNKNOWN]
-        if len(entries):
-            self._learn(entries[:, 0], entries[:, 1])
-        pending = req[req[:, 0] < 0, 1]
-        self._settle_free_any(pending[self._free_any[pending] == K.UNKNOWN].tolist())
+        entries, pending = {}, {}
+        for layer, c in self._requests[:n].tolist():
+            if layer < 0:
+                if self._free_any[c] == K.UNKNOWN:
+                    pending[c] = None
+            elif self._layers[layer, c] == K.UNKNOWN:
+                entries[(layer, c)] = None
+        if entries:
+            pairs = np.array(list(entries), np.int64)
+            self._learn(pairs[:, 0], pairs[:, 1])
+        self._settle_free_any(list(pending))
 
     def _known_layer(self, layer: int, c: int) -> int:
         if self._layers[layer, c] == K.UNKNOWN:
