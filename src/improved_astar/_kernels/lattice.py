@@ -10,13 +10,16 @@ start with a heading). A start without heading is no state of the array: it ente
 list as the id ``n_states + cell`` and is expanded with the turn row M (no turn cost).
 
 Validity may be *lazy*: a layer or ``free_any`` entry is FREE (1), BLOCKED (0) or UNKNOWN
-(2). Before a state is expanded (and before the backward search expands a cell) every entry
-that expansion reads must be known; the ones that are not are written to ``requests`` and the
-run returns NEED with the state put back, unexpanded, as the next pop. The caller finds them
-out (through OMPL's validity checker) and runs again: the search is the same as with every
-entry known in advance. ``entry_blocked[t]`` (a lattice state t that may not be entered by
-its translation) and ``rot_blocked[c * M + h]`` (the rotation between headings h and h + 1 at
-cell c) remove the motions the caller found invalid.
+(2). A lazy search pushes successors whose entries are not known to be blocked and checks a
+state when it pops it (Lazy A*; :func:`_verify`): the entries it needs and does not know are
+written to ``requests`` and the run returns NEED with the state put back, unexpanded, as the
+next pop; the caller finds them out (through OMPL's validity checker) and runs again. A
+state found blocked is dropped; one whose parent cannot rotate to it gets the next best
+parent. The backward search asks for the ``free_any`` entries of the cells it expands the
+same way. The optimal cost is the same as with every entry known in advance.
+``entry_blocked[t]`` (a lattice state t that may not be entered by its translation) and
+``rot_blocked[c * M + h]`` (the rotation between headings h and h + 1 at cell c) remove the
+motions the caller found invalid.
 
 The arguments come in three named tuples, built by :mod:`improved_astar.search.lattice`:
 :class:`Moves` (the lattice's geometry and costs), :class:`World` (validity layers, goals and
@@ -39,6 +42,8 @@ from .heap import pop, push
 RUNNING, FOUND, FAILED, NEED = 0, 1, 2, 3
 # backward distance status (or NEED)
 KNOWN, OUT_OF_BUDGET = 0, 1
+# what a lazy search finds of a popped state (or NEED)
+VALID, BAD_STATE, BAD_TURN = 0, 4, 5
 # layer and free_any entries
 BLOCKED, FREE, UNKNOWN = 0, 1, 2
 # parent codes (see the module docstring)
@@ -201,39 +206,136 @@ def _backward_needs(v, world, moves, state):
 
 
 @njit(cache=True)
-def _forward_needs(c, a, world, moves, state):
-    """Request the unknown layer entries that expanding (cell c, heading a) reads - each
-    move's target, swept cells and rotation in place (a = M: a start without heading);
-    returns whether it asked for any."""
+def _verify(t, world, moves, state):
+    """A lazy search checks a state when it is popped, not when it is pushed (Lazy A*: only
+    the states it expands cost validity). State t = (cell u, heading j), entered from cell
+    c = u - move j, needs its target entry, the move's swept cells and, in per-heading
+    layers, the rotation in place at c from its parent's heading to j. Returns VALID,
+    NEED (the unknown entries requested), BAD_STATE (the target or swept cells are blocked:
+    no parent can enter t) or BAD_TURN (the parent's rotation is blocked; another parent
+    may do)."""
     layers, per_heading = world.layers, world.per_heading
-    offs, sweep, sweep_n = moves.offs, moves.sweep, moves.sweep_n
+    offs, sweep, sweep_n, shift = moves.offs, moves.sweep, moves.sweep_n, moves.shift
     counters = state.counters
     m_count = offs.shape[0]
-    asked = False
-    for j in range(m_count):
-        layer = j if per_heading else 0
-        target = layers[layer, c + offs[j]]
-        if target == BLOCKED:
+    j = t & (m_count - 1)
+    u = t >> shift
+    c = u - offs[j]
+    layer = j if per_heading else 0
+    code = np.int64(state.st[t]) >> 2
+    need = False
+    bad_state = layers[layer, u] == BLOCKED
+    if layers[layer, u] == UNKNOWN:
+        _ask(world, counters, layer, u)
+        need = True
+    for q in range(sweep_n[j]):
+        v = layers[layer, c + sweep[j, q]]
+        if v == UNKNOWN:
+            _ask(world, counters, layer, c + sweep[j, q])
+            need = True
+        elif v == BLOCKED:
+            bad_state = True
+    if bad_state:
+        return BAD_STATE
+    bad_turn = False
+    if per_heading and code != IS_START:
+        if code == FROM_START:  # a start without heading: its cell with heading j
+            steps, step, h_i = 1, 1, (j - 1) % m_count
+        else:
+            steps, step = _arc(code, j, m_count)
+            h_i = code
+        for _ in range(steps):
+            unit = h_i if step == 1 else (h_i - 1) % m_count
+            h_i = (h_i + step) % m_count
+            v = layers[h_i, c]
+            if v == UNKNOWN:
+                _ask(world, counters, h_i, c)
+                need = True
+            elif v == BLOCKED or (code != FROM_START
+                                  and world.rot_blocked[(c << shift) + unit] != 0):
+                bad_turn = True
+    if bad_turn:
+        return BAD_TURN
+    return NEED if need else VALID
+
+
+@njit(cache=True, inline="always")
+def _heuristic(u, j, world, moves, state):
+    """h of state (cell u, heading j): the distance to the goal (the backward search's exact
+    one, already computed for u, or the distance to the goals' box) plus the turn lower bound.
+    Inf when no goal is reachable from u: such states sort after every other one, so they
+    are only expanded once no path exists, to find the closest approach for the
+    approximate solution."""
+    wp = world.wp
+    if world.exact_distances:
+        d2 = state.bg[u] if state.bstate[u] == CLOSED else INF
+    else:
+        d2 = _distance_to_box(world.goal_box, u % wp, u // wp, moves.offs.shape[0])
+    if world.use_turn_lb and d2 != INF:
+        d2 += _turn_lb(moves.turn_lb, j, world.goal_x - u % wp, world.goal_y - u // wp,
+                       moves.dx, moves.dy)
+    return d2
+
+
+_AHEAD = 16  # how many of the next pops a NEED asks for as well
+
+
+@njit(cache=True)
+def _ask_ahead(world, moves, state, heap, hn, stack, sn):
+    """Also ask for what the next pops will need (the top of the fast stack, the top rows of
+    the heap): one round trip to the validity checker serves several expansions. Asking
+    changes nothing of the search."""
+    st, g = state.st, state.g
+    n_states = st.shape[0]
+    for i in range(min(sn, _AHEAD)):
+        t = stack[sn - 1 - i]
+        if t < n_states and st[t] & 3 != CLOSED and np.int64(st[t]) >> 2 != IS_START:
+            _verify(t, world, moves, state)
+    for r in range(min(hn, _AHEAD)):
+        t = np.int64(heap[r, 2])
+        if (t < n_states and st[t] & 3 != CLOSED and abs(heap[r, 1]) == g[t]
+                and np.int64(st[t]) >> 2 != IS_START):
+            _verify(t, world, moves, state)
+
+
+@njit(cache=True)
+def _reparent(t, world, moves, state):
+    """After a blocked rotation: the cheapest parent of t among the closed states of the
+    cell behind it whose rotation to t's heading is not known to be blocked, or none (then t
+    is left unseen, for a later expansion there to push again). Returns ``(g, code)``, g =
+    inf when none."""
+    layers = world.layers
+    offs, shift, turn, lens = moves.offs, moves.shift, moves.turn, moves.length
+    st, g = state.st, state.g
+    m_count = offs.shape[0]
+    j = t & (m_count - 1)
+    c = (t >> shift) - offs[j]
+    best = INF
+    best_code = -1
+    for b in range(m_count):
+        p = (c << shift) + b
+        if st[p] & 3 != CLOSED or not (g[p] < INF):
             continue
-        if target == UNKNOWN:
-            _ask(world, counters, layer, c + offs[j])
-            asked = True
-        for q in range(sweep_n[j]):
-            if layers[layer, c + sweep[j, q]] == UNKNOWN:
-                _ask(world, counters, layer, c + sweep[j, q])
-                asked = True
-        if per_heading:
-            if a == m_count:  # a start without heading: its cell with heading j
-                steps, step, h_i = 1, 1, (j - 1) % m_count
-            else:
-                steps, step = _arc(a, j, m_count)
-                h_i = a
-            for _ in range(steps):
-                h_i = (h_i + step) % m_count
-                if layers[h_i, c] == UNKNOWN:
-                    _ask(world, counters, h_i, c)
-                    asked = True
-    return asked
+        steps, step = _arc(b, j, m_count)
+        h_i = b
+        ok = True
+        for _ in range(steps):
+            unit = h_i if step == 1 else (h_i - 1) % m_count
+            h_i = (h_i + step) % m_count
+            if layers[h_i, c] == BLOCKED or world.rot_blocked[(c << shift) + unit] != 0:
+                ok = False
+                break
+        if ok:
+            cost = g[p] + lens[j] + turn[b, j]
+            if cost < best:
+                best = cost
+                best_code = b
+    if state.vdone[c] != 0 and layers[j, c] != BLOCKED:  # a start without heading at c
+        cost = lens[j] + turn[m_count, j]
+        if cost < best:
+            best = cost
+            best_code = FROM_START
+    return best, best_code
 
 
 @njit(cache=True)
@@ -353,11 +455,9 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
     """
     layers, free_any, wp, per_heading = world.layers, world.free_any, world.wp, world.per_heading
     goal_mask, goal_x, goal_y = world.goal_mask, world.goal_x, world.goal_y
-    offs, mdx, mdy, lens = moves.offs, moves.dx, moves.dy, moves.length
-    sweep, sweep_n, turn, lb, dom = (moves.sweep, moves.sweep_n, moves.turn, moves.turn_lb,
-                                     moves.dominance)
-    shift = moves.shift
-    st, g, vdone, bstate, bg = state.st, state.g, state.vdone, state.bstate, state.bg
+    offs, lens, sweep, sweep_n = moves.offs, moves.length, moves.sweep, moves.sweep_n
+    turn, dom, shift = moves.turn, moves.dominance, moves.shift
+    st, g, vdone, bstate = state.st, state.g, state.vdone, state.bstate
     counters, f_last, best_dist = state.counters, state.f_last, state.best_dist
     m_count = offs.shape[0]
     hmask = m_count - 1
@@ -389,16 +489,35 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
             continue
         a = m_count if virtual else s & hmask
         outcome = KNOWN
-        if world.lazy and goal_mask[c] == 0 and _forward_needs(c, a, world, moves, state):
-            outcome = NEED
-        elif world.exact_distances and (max_expansions >= 0 or world.lazy):
+        if world.lazy and not virtual and np.int64(st[s]) >> 2 != IS_START:
+            verdict = _verify(s, world, moves, state)
+            if verdict == NEED:
+                outcome = NEED
+                _ask_ahead(world, moves, state, heap, hn, stack, sn)
+            elif verdict == BAD_STATE:  # no parent can enter it: never again
+                entry_blocked[s] = 1
+                st[s] = UNSEEN
+                g[s] = INF
+                continue
+            elif verdict == BAD_TURN:  # its parent cannot turn to it: the next best one
+                ng, code = _reparent(s, world, moves, state)
+                st[s] = UNSEEN
+                g[s] = INF
+                if ng < INF:
+                    g[s] = ng
+                    st[s] = (code << 2) | OPEN
+                    f = ng + _heuristic(s >> shift, s & hmask, world, moves, state)
+                    heap, hn = push(heap, hn, f, ng if f == INF else -ng, s)
+                continue
+        if outcome == KNOWN and world.exact_distances and (max_expansions >= 0
+                                                           or world.lazy):
             # the successors' distances to the goal are computed first: within the budget
             # of a bounded run (backward expansions count), so that run() returns on time;
             # before anything of the expansion, so that a lazy one can stop for validity
             for j in range(m_count):
                 u = c + offs[j]
-                if world.lazy:
-                    wanted = layers[j if per_heading else 0, u] == FREE
+                if world.lazy:  # the successors it may push (unknown ones too)
+                    wanted = layers[j if per_heading else 0, u] != BLOCKED
                 else:
                     wanted = free_any[u] != BLOCKED
                 if wanted and bstate[u] != CLOSED:
@@ -477,18 +596,9 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
             if status == UNSEEN or ng < g[t]:
                 if not per_heading and _dominated(st, g, dom, base, j, ng):
                     continue  # the test of expansion, before the push
-                if not world.exact_distances:
-                    d2 = _distance_to_box(world.goal_box, u % wp, u // wp, m_count)
-                elif bstate[u] == CLOSED:
-                    d2 = bg[u]
-                else:
-                    d2, bheap, _ = backward_distance(u, world, moves, state, bheap, -1)
-                # d2 == inf: no goal is reachable from u. Such states sort after every other
-                # one (key inf), so they are only expanded once no path exists, to find
-                # the closest approach for the approximate solution.
-                h = d2
-                if world.use_turn_lb and d2 != INF:
-                    h += _turn_lb(lb, j, goal_x - cx - mdx[j], goal_y - cy - mdy[j], mdx, mdy)
+                if world.exact_distances and bstate[u] != CLOSED:
+                    _, bheap, _ = backward_distance(u, world, moves, state, bheap, -1)
+                h = _heuristic(u, j, world, moves, state)
                 g[t] = ng
                 st[t] = (code << 2) | OPEN
                 f = ng + h

@@ -176,17 +176,23 @@ class LatticeValidity:
 
     # -- states --
     def pose_valid(self, x: float, y: float, yaw: float) -> bool:
+        """``si.satisfiesBounds`` and ``si.isValid`` of one pose."""
         state = self._state
         set_state(state, x, y, yaw, se2=self.lattice.se2)
         self.state_checks += 1
         return bool(self.si.satisfiesBounds(state) and self.si.isValid(state))
 
     def states(self, layers: np.ndarray, cells: np.ndarray) -> np.ndarray:
-        """``(K,)`` bool: is the state of heading ``layers[i]`` at cell ``cells[i]`` valid."""
-        lat = self.lattice
-        yaws, res, (ox, oy) = lat.yaws, lat.resolution, lat.origin
-        return np.array([self.pose_valid(ox + (x + 0.5) * res, oy + (y + 0.5) * res, yaws[layer])
-                         for layer, (x, y) in zip(layers.tolist(), cells.tolist())], bool)
+        """``(K,)`` bool: is the state of heading ``layers[i]`` at cell ``cells[i]`` valid.
+        (Cell centres lie inside the bounds by construction: only ``si.isValid`` is asked.)"""
+        lat, state, si = self.lattice, self._state, self.si
+        yaws, res, (ox, oy), se2 = lat.yaws, lat.resolution, lat.origin, lat.se2
+        out = np.empty(len(cells), bool)
+        for i, (layer, (x, y)) in enumerate(zip(layers.tolist(), cells.tolist())):
+            set_state(state, ox + (x + 0.5) * res, oy + (y + 0.5) * res, yaws[layer], se2=se2)
+            out[i] = si.isValid(state)
+        self.state_checks += len(cells)
+        return out
 
     # -- motions --
     def motion_valid(self, a, b) -> bool:

@@ -271,8 +271,10 @@ class LatticeSearch:
     # -- validity --
     def _learn(self, layers: np.ndarray, cells: np.ndarray) -> None:
         """Find out layer entries ``(layers, padded flat cells)`` through ``validity``."""
-        xy = np.stack([cells % self._wp - PAD, cells // self._wp - PAD], axis=1)
-        free = np.asarray(self._validity(layers.astype(np.int64), xy.astype(np.int64)), bool)
+        wp = self._wp
+        xy = np.array([(c % wp - PAD, c // wp - PAD) for c in cells.tolist()],
+                      np.int64).reshape(-1, 2)
+        free = np.asarray(self._validity(np.asarray(layers, np.int64), xy), bool)
         if free.shape != (len(cells),):
             raise ParameterError(f"validity must return {len(cells)} booleans, got shape "
                                  f"{free.shape}")
