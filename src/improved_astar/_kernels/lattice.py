@@ -86,6 +86,8 @@ class World(NamedTuple):
     ``goal_mask`` (n,); ``goal_x``, ``goal_y`` the first goal (padded coordinates);
     ``use_turn_lb``: add the turn lower bound (single goal only); ``target_x``, ``target_y``:
     where the backward search aims (the first start); ``lazy``: some entries may be UNKNOWN;
+    ``removals``: ``entry_blocked`` and ``rot_blocked`` may hold removed motions (a lazy
+    search makes its own; without either, the search does not read them);
     ``exact_distances``: the heuristic's distance part is the backward search's exact
     obstacle-aware distance, else the distance to ``goal_box`` (4,), the padded
     ``(x0, y0, x1, y1)`` bounding box of the goal cells (no validity needed);
@@ -103,6 +105,7 @@ class World(NamedTuple):
     target_x: int
     target_y: int
     lazy: bool
+    removals: bool
     exact_distances: bool
     goal_box: np.ndarray
     entry_blocked: np.ndarray
@@ -456,8 +459,9 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
     layers, free_any, wp, per_heading = world.layers, world.free_any, world.wp, world.per_heading
     goal_mask, goal_x, goal_y = world.goal_mask, world.goal_x, world.goal_y
     offs, lens, sweep, sweep_n = moves.offs, moves.length, moves.sweep, moves.sweep_n
-    turn, dom, shift = moves.turn, moves.dominance, moves.shift
-    st, g, vdone, bstate = state.st, state.g, state.vdone, state.bstate
+    turn, dom, shift, lb = moves.turn, moves.dominance, moves.shift, moves.turn_lb
+    mdx, mdy = moves.dx, moves.dy
+    st, g, vdone, bstate, bg = state.st, state.g, state.vdone, state.bstate, state.bg
     counters, f_last, best_dist = state.counters, state.f_last, state.best_dist
     m_count = offs.shape[0]
     hmask = m_count - 1
@@ -467,6 +471,7 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
     f_min = f_last[0]
     counters[N_REQUESTS] = 0
     entry_blocked, rot_blocked = world.entry_blocked, world.rot_blocked
+    removals = world.removals or world.lazy
     done = 0
     while hn > 0 or sn > 0:
         if max_expansions >= 0 and done >= max_expansions:
@@ -580,14 +585,15 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
                     for _ in range(steps):
                         unit = h_i if step == 1 else (h_i - 1) % m_count
                         h_i = (h_i + step) % m_count
-                        if layers[h_i, c] == BLOCKED or rot_blocked[(c << shift) + unit] != 0:
+                        if layers[h_i, c] == BLOCKED or (
+                                removals and rot_blocked[(c << shift) + unit] != 0):
                             ok = False
                             break
                 if not ok:
                     continue
             base = u << shift
             t = base + j
-            if entry_blocked[t] != 0:
+            if removals and entry_blocked[t] != 0:
                 continue
             status = st[t] & 3
             if status == CLOSED:
@@ -596,9 +602,16 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
             if status == UNSEEN or ng < g[t]:
                 if not per_heading and _dominated(st, g, dom, base, j, ng):
                     continue  # the test of expansion, before the push
-                if world.exact_distances and bstate[u] != CLOSED:
-                    _, bheap, _ = backward_distance(u, world, moves, state, bheap, -1)
-                h = _heuristic(u, j, world, moves, state)
+                if not world.exact_distances:
+                    h = _heuristic(u, j, world, moves, state)
+                else:
+                    if bstate[u] == CLOSED:
+                        h = bg[u]
+                    else:
+                        h, bheap, _ = backward_distance(u, world, moves, state, bheap, -1)
+                    if world.use_turn_lb and h != INF:
+                        h += _turn_lb(lb, j, goal_x - cx - mdx[j], goal_y - cy - mdy[j],
+                                      mdx, mdy)
                 g[t] = ng
                 st[t] = (code << 2) | OPEN
                 f = ng + h

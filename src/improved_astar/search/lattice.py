@@ -341,7 +341,7 @@ class LatticeSearch:
                 goal_x=self._goal_xy[0], goal_y=self._goal_xy[1],
                 use_turn_lb=len(self._goal_flat) == 1,
                 target_x=c % self._wp, target_y=c // self._wp, lazy=self._lazy,
-                exact_distances=self._exact_distances, goal_box=self._goal_box,
+                removals=False, exact_distances=self._exact_distances, goal_box=self._goal_box,
                 entry_blocked=self._entry_blocked, rot_blocked=self._rot_blocked,
                 requests=self._requests)
             if self._exact_distances:
@@ -404,6 +404,8 @@ class LatticeSearch:
         counters = self._state.counters
         self._backward_counts[:] = (counters[K.BACKWARD_HEAP_SIZE],
                                     counters[K.BACKWARD_EXPANSIONS])
+        if self._world is not None and (self._entry_blocked.any() or self._rot_blocked.any()):
+            self._world = self._world._replace(removals=True)
         self._expansions_before = self.total_expansions
         self._fresh_forward()
 
