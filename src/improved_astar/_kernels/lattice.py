@@ -280,7 +280,57 @@ def _heuristic(u, j, world, moves, state):
     return d2
 
 
-_AHEAD = 16  # how many of the next pops a NEED asks for as well
+_AHEAD = 128  # how many of the next pops a NEED asks for as well
+
+
+_STRAIGHT = 8  # how many states straight ahead of each of them a NEED asks for as well
+
+
+@njit(cache=True, inline="always")
+def _ask_move(world, counters, layer, c, j, moves):
+    """Ask for the unknown entries of move j from cell c (target and swept cells, in
+    ``layer``); returns the target cell, or -1 when the move is known to be blocked."""
+    layers, sweep = world.layers, moves.sweep
+    u = c + moves.offs[j]
+    v = layers[layer, u]
+    if v == BLOCKED:
+        return -1
+    if v == UNKNOWN:
+        _ask(world, counters, layer, u)
+    for q in range(moves.sweep_n[j]):
+        w = layers[layer, c + sweep[j, q]]
+        if w == BLOCKED:
+            return -1
+        if w == UNKNOWN:
+            _ask(world, counters, layer, c + sweep[j, q])
+    return u
+
+
+@njit(cache=True)
+def _ask_successors(t, world, moves, state):
+    """Ask for what the likely next states after state t need: the states straight ahead
+    (same heading, up to the first one known blocked) and, per heading, the two that turn
+    by one heading (the rotation's entry and the move). Asking changes nothing of the
+    search."""
+    counters, per_heading = state.counters, world.per_heading
+    m_count = moves.offs.shape[0]
+    j = t & (m_count - 1)
+    u = t >> moves.shift
+    layer = j if per_heading else 0
+    c = u
+    for _ in range(_STRAIGHT):
+        c = _ask_move(world, counters, layer, c, j, moves)
+        if c < 0:
+            break
+    for side in (1, m_count - 1):
+        j2 = (j + side) & (m_count - 1)
+        if per_heading:
+            v = world.layers[j2, u]
+            if v == BLOCKED:
+                continue
+            if v == UNKNOWN:
+                _ask(world, counters, j2, u)
+        _ask_move(world, counters, j2 if per_heading else 0, u, j2, moves)
 
 
 @njit(cache=True)
@@ -294,6 +344,7 @@ def _ask_ahead(world, moves, state, heap, hn, stack, sn):
         t = stack[sn - 1 - i]
         if t < n_states and st[t] & 3 != CLOSED and np.int64(st[t]) >> 2 != IS_START:
             _verify(t, world, moves, state)
+            _ask_successors(t, world, moves, state)
     for r in range(min(hn, _AHEAD)):
         t = np.int64(heap[r, 2])
         if (t < n_states and st[t] & 3 != CLOSED and abs(heap[r, 1]) == g[t]
@@ -498,6 +549,7 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
             verdict = _verify(s, world, moves, state)
             if verdict == NEED:
                 outcome = NEED
+                _ask_successors(s, world, moves, state)
                 _ask_ahead(world, moves, state, heap, hn, stack, sn)
             elif verdict == BAD_STATE:  # no parent can enter it: never again
                 entry_blocked[s] = 1

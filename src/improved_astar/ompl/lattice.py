@@ -182,16 +182,27 @@ class LatticeValidity:
         self.state_checks += 1
         return bool(self.si.satisfiesBounds(state) and self.si.isValid(state))
 
-    def states(self, layers: np.ndarray, cells: np.ndarray) -> np.ndarray:
-        """``(K,)`` bool: is the state of heading ``layers[i]`` at cell ``cells[i]`` valid.
+    def states(self, layers: np.ndarray, cells: np.ndarray) -> list[bool]:
+        """``K`` booleans: is the state of heading ``layers[i]`` at cell ``cells[i]`` valid.
         (Cell centres lie inside the bounds by construction: only ``si.isValid`` is asked.)"""
-        lat, state, si = self.lattice, self._state, self.si
-        yaws, res, (ox, oy), se2 = lat.yaws, lat.resolution, lat.origin, lat.se2
-        out = np.empty(len(cells), bool)
-        for i, (layer, (x, y)) in enumerate(zip(layers.tolist(), cells.tolist())):
-            set_state(state, ox + (x + 0.5) * res, oy + (y + 0.5) * res, yaws[layer], se2=se2)
-            out[i] = si.isValid(state)
-        self.state_checks += len(cells)
+        lat, state, is_valid = self.lattice, self._state, self.si.isValid
+        res, (ox, oy) = lat.resolution, lat.origin
+        xs = (ox + (cells[:, 0] + 0.5) * res).tolist()
+        ys = (oy + (cells[:, 1] + 0.5) * res).tolist()
+        self.state_checks += len(xs)
+        if not lat.se2:
+            out = []
+            for x, y in zip(xs, ys):
+                state[0], state[1] = x, y
+                out.append(is_valid(state))
+            return out
+        # (set_state's work, inlined: this is the loop every lazy answer runs)
+        set_xy, set_yaw, yaws = state.setXY, state.setYaw, lat.yaws
+        out = []
+        for layer, x, y in zip(layers.tolist(), xs, ys):
+            set_xy(x, y)
+            set_yaw(yaws[layer])
+            out.append(is_valid(state))
         return out
 
     # -- motions --

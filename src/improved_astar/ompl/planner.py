@@ -244,11 +244,27 @@ class _Level:
                     tags.append(("goal", g_idx))
         return poses, tags
 
-    def first_invalid(self, poses) -> int | None:
-        for i in range(1, len(poses)):
-            if not self.validity.motion_valid(poses[i - 1], poses[i]):
-                return i
-        return None
+    def check_path(self, poses, tags) -> tuple[int | None, list]:
+        """Check a path's motions: ``(index of the first invalid one or None, the valid
+        prefix to return)``. A straight run (collinear moves at one yaw) is checked as one
+        motion and returned as one; its elementary motions are checked only when the whole
+        is not valid, to find the element to remove (or keep the run in pieces)."""
+        valid = self.validity.motion_valid
+        keep, i, n = [0], 0, len(poses)
+        while i < n - 1:
+            j = i + 1
+            while j + 1 < n and tags[j][0] == "move" and tags[j + 1][0] == "move" and \
+                    tags[j][3] == tags[j + 1][3]:
+                j += 1
+            if j > i + 1 and valid(poses[i], poses[j]):
+                keep.append(j)
+            else:
+                for m in range(i + 1, j + 1):
+                    if not valid(poses[m - 1], poses[m]):
+                        return m, [poses[k] for k in keep]
+                    keep.append(m)
+            i = j
+        return None, [poses[k] for k in keep]
 
     def remove(self, tag) -> None:
         """Take the element whose motion was found invalid out of the lattice."""
@@ -410,13 +426,13 @@ class ImprovedAStar(ob.Planner):
             if level.status == "found":
                 res = level.search.result()
                 poses, tags = level.poses(res)
-                bad = level.first_invalid(poses)
+                bad, valid_poses = level.check_path(poses, tags)
                 self._count()
                 if bad is None:
                     self.last_result = res
                     self.stats.lattice_cost = res.cost
                     self.stats.lattice_length = res.length * level.lattice.resolution
-                    self._solution = _merged(level, poses, tags)
+                    self._solution = valid_poses
                     return self._report_exact(si, pdef)
                 level.remove(tags[bad])
                 self.stats.repairs += 1
@@ -489,11 +505,10 @@ class ImprovedAStar(ob.Planner):
             if len(res.cells) == 0:
                 continue
             try:
-                poses, _ = level.poses(res, with_goal=False)
+                poses, tags = level.poses(res, with_goal=False)
             except StopIteration:
                 continue
-            bad = level.first_invalid(poses)
-            poses = poses if bad is None else poses[:bad]
+            _, poses = level.check_path(poses, tags)
             if len(poses) < 2:
                 continue
             gap = _gap_to_goals(level, poses[-1])
@@ -602,20 +617,3 @@ def _gap_to_goals(level: _Level, pose) -> float:
     gaps = [math.dist(pose[:2], g.anchor[:2] if g.anchor is not None else lat.centre(*g.cell))
             for g in level.goals if g is not None]
     return min(gaps) if gaps else math.inf
-
-
-def _merged(level: _Level, poses, tags) -> list:
-    """The poses without the inner ones of straight runs (same yaw, collinear moves), a
-    merged segment kept only if it is valid as a whole."""
-    keep, i, n = [0], 0, len(poses)
-    while i < n - 1:
-        j = i + 1
-        while j + 1 < n and tags[j][0] == "move" and tags[j + 1][0] == "move" and \
-                tags[j][3] == tags[j + 1][3]:
-            j += 1
-        if j > i + 1 and level.validity.motion_valid(poses[i], poses[j]):
-            keep.append(j)
-        else:
-            keep.extend(range(i + 1, j + 1))
-        i = j
-    return [poses[k] for k in keep]

@@ -30,6 +30,7 @@ import numpy as np
 from .._enum import choice
 from .._kernels import heap as kheap
 from .._kernels import lattice as K
+from .._kernels.dispatch import resolved
 from .._kernels.grid import PAD, octile
 from ..errors import InvalidGoal, InvalidStart, ParameterError, PlanningError
 from .costs import lattice_turn_costs
@@ -250,6 +251,7 @@ class LatticeSearch:
         self._bheap = kheap.new_heap()
         self._backward_counts = np.zeros(2, np.int64)  # heap size, expansions (kept by restart)
         self._world: K.World | None = None  # made by the first add_start (the backward target)
+        self._kernel = K.lattice_run  # its compiled entry point after the first run
         self._fresh_forward()
 
     def _fresh_forward(self) -> None:
@@ -272,41 +274,49 @@ class LatticeSearch:
     def _learn(self, layers: np.ndarray, cells: np.ndarray) -> None:
         """Find out layer entries ``(layers, padded flat cells)`` through ``validity``."""
         wp = self._wp
-        xy = np.array([(c % wp - PAD, c // wp - PAD) for c in cells.tolist()],
-                      np.int64).reshape(-1, 2)
-        free = np.asarray(self._validity(np.asarray(layers, np.int64), xy), bool)
+        xy = np.empty((len(cells), 2), np.int64)
+        np.subtract(cells % wp, PAD, out=xy[:, 0])
+        np.subtract(cells // wp, PAD, out=xy[:, 1])
+        free = np.asarray(self._validity(layers, xy), bool)
         if free.shape != (len(cells),):
             raise ParameterError(f"validity must return {len(cells)} booleans, got shape "
                                  f"{free.shape}")
-        self._layers[layers, cells] = np.where(free, K.FREE, K.BLOCKED)
+        # FREE is 1 and BLOCKED 0: the answers are the codes
+        self._layers[layers, cells] = free
 
     def _settle_free_any(self, cells) -> None:
         """Decide ``free_any`` at padded flat ``cells``, asking layer by layer (the first free
-        one decides), as few entries as possible."""
-        for c in cells:
-            for layer in range(len(self._layers)):
-                if self._layers[layer, c] == K.UNKNOWN:
-                    self._learn(np.array([layer]), np.array([c]))
-                if self._layers[layer, c] == K.FREE:
-                    self._free_any[c] = K.FREE
-                    break
-            else:
-                self._free_any[c] = K.BLOCKED
+        one decides: as few entries as possible), the cells still open in one batch per
+        layer."""
+        layers, free_any = self._layers, self._free_any
+        open_cells = np.asarray(cells, np.int64)
+        for layer in range(len(layers)):
+            if len(open_cells) == 0:
+                return
+            unknown = open_cells[layers[layer, open_cells] == K.UNKNOWN]
+            if len(unknown):
+                self._learn(np.full(len(unknown), layer, np.int64), unknown)
+            free = layers[layer, open_cells] == K.FREE
+            free_any[open_cells[free]] = K.FREE
+            open_cells = open_cells[~free]
+        free_any[open_cells] = K.BLOCKED
 
     def _answer(self) -> None:
-        """Answer the requests of the last NEED."""
+        """Answer the requests of the last NEED (the kernel asks only for unknown entries,
+        but may ask for one twice)."""
         n = int(self._state.counters[K.N_REQUESTS])
         entries, pending = {}, {}
         for layer, c in self._requests[:n].tolist():
-            if layer < 0:
-                if self._free_any[c] == K.UNKNOWN:
-                    pending[c] = None
-            elif self._layers[layer, c] == K.UNKNOWN:
+            if layer >= 0:
                 entries[(layer, c)] = None
+            else:
+                pending[c] = None
         if entries:
             pairs = np.array(list(entries), np.int64)
             self._learn(pairs[:, 0], pairs[:, 1])
-        self._settle_free_any(list(pending))
+        if pending:
+            cells = np.array(list(pending), np.int64)
+            self._settle_free_any(cells[self._free_any[cells] == K.UNKNOWN])
 
     def _known_layer(self, layer: int, c: int) -> int:
         if self._layers[layer, c] == K.UNKNOWN:
@@ -423,9 +433,11 @@ class LatticeSearch:
         budget = -1 if max_expansions is None else max(int(max_expansions), 1)
         while True:
             before = self.expansions + self.backward_expansions
-            status, self._heap, self._bheap, self._stack = K.lattice_run(
-                budget, self._world, self._moves, self._state, self._heap, self._bheap,
-                self._stack)
+            args = (budget, self._world, self._moves, self._state, self._heap, self._bheap,
+                    self._stack)
+            status, self._heap, self._bheap, self._stack = self._kernel(*args)
+            if self._kernel is K.lattice_run:  # compiled now: skip numba's typing from here on
+                self._kernel = resolved(K.lattice_run, args)
             if status != K.NEED:
                 break
             self._answer()
