@@ -128,3 +128,16 @@ def test_the_options_offered_are_the_searchs_own():
                        ("heuristic", Heuristic)):
         assert tuple(actions[dest].choices) == kind.values()
     assert actions["k"].default == SearchOptions().k == 2.0
+
+
+def test_plan_epsilon_bounds_exact_mode(capsys):
+    args = ["plan", MAP, "--start", "0", "0", "--goal", "19", "19", "--json"]
+    assert main(args) == 0
+    (optimal,) = json.loads(capsys.readouterr().out)["results"]
+    assert main(args + ["--method", "astar", "improved", "--epsilon", "1.5"]) == 0
+    basic, bounded = json.loads(capsys.readouterr().out)["results"]
+    assert bounded["label"] == "improved (exact, k=2, epsilon=1.5)"
+    assert optimal["cost"] <= bounded["cost"] <= 1.5 * optimal["cost"] + 1e-9
+    assert basic["label"] == "basic A*"  # optimal methods ignore the bound
+    assert main(args + ["--epsilon", "0.5"]) == 2
+    assert "epsilon must be in [1, 1000], got 0.5" in capsys.readouterr().err

@@ -19,7 +19,15 @@ from pathlib import Path
 from .errors import ImprovedAStarError
 from .maps import GridMap, load_map, load_scenarios
 from .metrics import METRICS, Metric, path_metrics
-from .search.options import DEFAULT_K, Diagonal, Heuristic, Method, Mode, SearchOptions
+from .search.options import (
+    DEFAULT_EPSILON,
+    DEFAULT_K,
+    Diagonal,
+    Heuristic,
+    Method,
+    Mode,
+    SearchOptions,
+)
 from .search.plan import PlanResult, plan
 
 PROG = "improved-astar"
@@ -29,9 +37,10 @@ class CLIError(ImprovedAStarError):
     """An error worth one line to the user."""
 
 
-def _label(method: str, mode: str, k: float) -> str:
+def _label(method: str, mode: str, k: float, epsilon: float = DEFAULT_EPSILON) -> str:
     if method == "improved":
-        return f"improved ({mode}, k={k:g})"
+        bound = f", epsilon={epsilon:g}" if mode == "exact" and epsilon != DEFAULT_EPSILON else ""
+        return f"improved ({mode}, k={k:g}{bound})"
     return {"astar": "basic A*", "theta*": "Theta*"}[method]
 
 
@@ -39,8 +48,8 @@ def _run_methods(grid: GridMap, start, goal, args) -> list[tuple[str, PlanResult
     out = []
     for method in args.method:
         r = plan(grid, start, goal, method=method, k=args.k, mode=args.mode,
-                 diagonal=args.diagonal, heuristic=args.heuristic)
-        out.append((_label(method, args.mode, args.k), r))
+                 diagonal=args.diagonal, heuristic=args.heuristic, epsilon=args.epsilon)
+        out.append((_label(method, args.mode, args.k, args.epsilon), r))
     return out
 
 
@@ -198,6 +207,9 @@ def _add_search_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--diagonal", choices=Diagonal.values(), default=d.diagonal.value)
     p.add_argument("--heuristic", choices=Heuristic.values(), default=d.heuristic.value,
                    help="landmarks: for astar and paper mode, built on the first query")
+    p.add_argument("--epsilon", type=float, default=d.epsilon,
+                   help="exact mode: J at most EPSILON times the optimum, fewer expansions "
+                        f"(weighted A*; default {d.epsilon:g}: optimal)")
 
 
 def build_parser() -> argparse.ArgumentParser:

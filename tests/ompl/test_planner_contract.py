@@ -282,3 +282,25 @@ def test_failures_and_approximate_results_are_logged(capfd):
     err = capfd.readouterr().err
     assert "ImprovedAStar(k=2,headings=8,resolution=0.25): approximate solution" in err
     assert "no path on the lattice" in err
+
+
+def test_epsilon_bounds_the_lattice_cost():
+    """Weighted A* on the lattice (a user-built world, lazy validity): the lattice cost within
+    epsilon of the optimal one, fewer expansions, epsilon in the name."""
+    boxes = [(2.0, 2.0, 3.0, 7.0), (5.0, 0.0, 5.5, 4.0), (5.0, 6.0, 5.5, 10.0)]
+    runs = {}
+    for epsilon in (1.0, 2.0):
+        world = DiscWorld(boxes)
+        world.goal((0.5, 5.0, 0.0), (9.5, 5.0, 0.0))
+        planner = ImprovedAStar(world.si, epsilon=epsilon)
+        world.ss.setPlanner(planner)
+        assert world.ss.solve(30.0) == S.EXACT_SOLUTION
+        world.assert_path_is_valid(world.ss.getSolutionPath())
+        runs[epsilon] = (planner.stats.lattice_cost, planner.stats.expansions,
+                         planner.getName())
+    (opt, exp1, name1), (cost, exp2, name2) = runs[1.0], runs[2.0]
+    assert opt <= cost <= 2.0 * opt + 1e-9
+    assert exp2 < exp1
+    assert "epsilon" not in name1 and name2.endswith(",epsilon=2)")
+    with pytest.raises(ParameterError, match=r"epsilon must be in \[1, 1000\]"):
+        ImprovedAStar(world.si, epsilon=0.5)

@@ -241,6 +241,34 @@ def test_lazy_validity_gives_the_same_search_asking_each_entry_once(headings, pe
     assert checked > 40
 
 
+@pytest.mark.parametrize("headings, per_heading", [(8, False), (8, True), (16, True)])
+def test_weighted_search_stays_within_epsilon_of_the_lattice_dijkstra(headings, per_heading):
+    """epsilon > 1, eager and lazy, per-heading layers with rotations: J within the bound of
+    the plain lattice Dijkstra's optimum."""
+    rng = np.random.default_rng(70 + headings + per_heading)
+    moves = lattice_moves(headings).tolist()
+    checked = 0
+    for _ in range(60):
+        case = _lazy_case(rng, headings, per_heading)
+        if case is None:
+            continue
+        layers, s, g = case
+        ref = lattice_dijkstra(layers, moves, s, g, 2.0)
+        for epsilon in (1.3, 2.5):
+            for lazy in (False, True):
+                free = np.full(layers.shape, UNKNOWN, np.uint8) if lazy else layers
+                search = LatticeSearch(free, [g], headings=headings, k=2.0, epsilon=epsilon,
+                                       validity=_Asked(layers) if lazy else None,
+                                       exact_distances=not lazy)
+                search.add_start(*s)
+                assert (search.run() == "found") == math.isfinite(ref)
+                if math.isfinite(ref):
+                    cost = search.result().cost
+                    assert ref - 1e-9 <= cost <= epsilon * ref + 1e-9, (s, g, epsilon, lazy)
+                    checked += 1
+    assert checked > 100
+
+
 @pytest.mark.parametrize("wall, share", [(False, 0.02), (True, 0.3)])
 def test_lazy_validity_asks_only_around_what_it_expands(wall, share):
     free = np.ones((1, 200, 200), bool)

@@ -9,7 +9,9 @@ import pytest
 from improved_astar.errors import ParameterError
 from improved_astar.search.lattice import LatticeSearch
 from improved_astar.search.options import (
+    DEFAULT_EPSILON,
     DEFAULT_K,
+    MAX_EPSILON,
     Diagonal,
     Heuristic,
     Method,
@@ -31,10 +33,12 @@ def test_members_are_their_strings_and_strings_convert():
 def test_the_defaults_are_declared_once():
     d = SearchOptions()
     signature = inspect.signature(plan).parameters
-    for name in ("method", "k", "mode", "diagonal", "heuristic"):
+    for name in ("method", "k", "mode", "diagonal", "heuristic", "epsilon"):
         assert signature[name].default == getattr(d, name)
     assert d.k == DEFAULT_K == 2.0
-    assert inspect.signature(LatticeSearch).parameters["k"].default == DEFAULT_K
+    assert d.epsilon == DEFAULT_EPSILON == 1.0
+    lattice = inspect.signature(LatticeSearch).parameters
+    assert lattice["k"].default == DEFAULT_K and lattice["epsilon"].default == DEFAULT_EPSILON
 
 
 @pytest.mark.parametrize("name, value, words", [
@@ -44,9 +48,16 @@ def test_the_defaults_are_declared_once():
     ("k", float("nan"), "k must be a finite number >= 0"),
     ("k", True, "k must be a number"),
     ("k", "two", "k must be a number"),
+    ("epsilon", 0.99, f"epsilon must be in [1, {MAX_EPSILON:g}]"),
+    ("epsilon", float("nan"), "epsilon must be in"),
+    ("epsilon", float("inf"), "epsilon must be in"),
+    ("epsilon", 1e308, "epsilon must be in"),
+    ("epsilon", True, "epsilon must be a number"),
+    ("epsilon", "tight", "epsilon must be a number"),
 ])
 def test_bad_values_name_the_option(name, value, words):
-    with pytest.raises(ParameterError, match=words.replace("*", r"\*").replace("(", r"\(")):
+    pattern = words.replace("*", r"\*").replace("(", r"\(").replace("[", r"\[")
+    with pytest.raises(ParameterError, match=pattern):
         SearchOptions(**{name: value})
     with pytest.raises(ParameterError):
         SearchOptions.check(name, value)

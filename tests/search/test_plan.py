@@ -181,3 +181,45 @@ def test_unreachable_goal_and_degenerate_maps(method, mode):
     assert not plan(corner, (0, 0), (1, 1), method=method, mode=mode).found
     assert plan(corner, (0, 0), (1, 1), method=method, mode=mode,
                 diagonal="corner-cutting").found
+
+
+# -- bounded-suboptimal exact mode ---------------------------------------------------------------
+def test_exact_mode_with_epsilon_stays_within_the_bound_on_random_maps():
+    """Weighted A*: J within epsilon of the lattice Dijkstra optimum, the reported cost the
+    objective of the returned path, never more expansions in total than A* does."""
+    rng = np.random.default_rng(1515)
+    moves = lattice_moves(8).tolist()
+    maps, above_optimum = 0, 0
+    expansions = {1.0: 0, 1.5: 0, 3.0: 0}
+    while maps < 150:
+        grid = random_grid(rng, size_range=(6, 17), density=0.2)
+        pair = random_free_pair(rng, grid)
+        if pair is None:
+            continue
+        s, g = pair
+        ref = lattice_dijkstra(grid.free[None], moves, s, g, 2.0)
+        if not math.isfinite(ref):
+            continue
+        maps += 1
+        for epsilon in (1.0, 1.2, 1.5, 3.0):
+            r = plan(grid, s, g, epsilon=epsilon)
+            assert r.found
+            assert ref - 1e-9 <= r.cost <= epsilon * ref + 1e-9, (s, g, epsilon)
+            assert_valid_grid_path(grid, r.cells, s, g)
+            steps = np.diff(r.cells, axis=0)
+            objective = sum(math.hypot(*d) for d in steps) + sum(
+                turn_penalty(a, b, 2.0) for a, b in zip(steps[:-1], steps[1:]))
+            assert r.cost == pytest.approx(objective, abs=1e-9)
+            above_optimum += r.cost > ref + 1e-9
+            if epsilon in expansions:
+                expansions[epsilon] += r.expansions
+    assert above_optimum > 0  # the weight does something
+    assert expansions[3.0] < expansions[1.5] < expansions[1.0]
+
+
+def test_epsilon_is_ignored_by_the_optimal_methods():
+    grid = GridMap(np.zeros((5, 6), bool))
+    for method, mode in (("astar", "exact"), ("theta*", "exact"), ("improved", "paper")):
+        a = plan(grid, (0, 0), (5, 4), method=method, mode=mode)
+        b = plan(grid, (0, 0), (5, 4), method=method, mode=mode, epsilon=4.0)
+        assert a.cost == b.cost and a.cells.tolist() == b.cells.tolist()

@@ -86,7 +86,9 @@ class World(NamedTuple):
     ``goal_mask`` (n,); ``goal_x``, ``goal_y`` the first goal (padded coordinates);
     ``use_turn_lb``: add the turn lower bound (single goal only); ``target_x``, ``target_y``:
     where the backward search aims (the first start); ``lazy``: some entries may be UNKNOWN;
-    ``removals``: ``entry_blocked`` and ``rot_blocked`` may hold removed motions (a lazy
+    ``weight``: the heuristic's factor (1: A*; epsilon > 1: weighted A*, J at most epsilon
+    times the optimum); ``removals``: ``entry_blocked`` and ``rot_blocked`` may hold removed
+    motions (a lazy
     search makes its own; without either, the search does not read them);
     ``exact_distances``: the heuristic's distance part is the backward search's exact
     obstacle-aware distance, else the distance to ``goal_box`` (4,), the padded
@@ -105,6 +107,7 @@ class World(NamedTuple):
     target_x: int
     target_y: int
     lazy: bool
+    weight: float
     removals: bool
     exact_distances: bool
     goal_box: np.ndarray
@@ -523,6 +526,7 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
     counters[N_REQUESTS] = 0
     entry_blocked, rot_blocked = world.entry_blocked, world.rot_blocked
     removals = world.removals or world.lazy
+    weight = world.weight
     done = 0
     while hn > 0 or sn > 0:
         if max_expansions >= 0 and done >= max_expansions:
@@ -563,7 +567,7 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
                 if ng < INF:
                     g[s] = ng
                     st[s] = (code << 2) | OPEN
-                    f = ng + _heuristic(s >> shift, s & hmask, world, moves, state)
+                    f = ng + weight * _heuristic(s >> shift, s & hmask, world, moves, state)
                     heap, hn = push(heap, hn, f, ng if f == INF else -ng, s)
                 continue
         if outcome == KNOWN and world.exact_distances and (max_expansions >= 0
@@ -666,7 +670,7 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
                                       mdx, mdy)
                 g[t] = ng
                 st[t] = (code << 2) | OPEN
-                f = ng + h
+                f = ng + weight * h
                 if f - f_min <= F_EPS:
                     if sn == stack.shape[0]:
                         stack = _grow_stack(stack)

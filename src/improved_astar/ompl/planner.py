@@ -49,7 +49,13 @@ from .._enum import choice
 from ..errors import InvalidStart, ParameterError
 from ..search.lattice import LatticeResult, LatticeSearch
 from ..search.moves import heading_yaws, lattice_moves
-from ..search.options import DEFAULT_K, Diagonal, penalty_scale
+from ..search.options import (
+    DEFAULT_EPSILON,
+    DEFAULT_K,
+    Diagonal,
+    penalty_scale,
+    suboptimality_bound,
+)
 from .lattice import Lattice, LatticeValidity, default_resolution
 from .spaces import array_to_path, set_state, space_kind
 
@@ -174,7 +180,8 @@ class _Level:
             self.search = LatticeSearch(self.validity.layers, np.array(goal_cells, np.int64),
                                         headings=p.headings, k=p.k, diagonal=p.diagonal,
                                         validity=self.validity.states,
-                                        exact_distances=not self.validity.lazy)
+                                        exact_distances=not self.validity.lazy,
+                                        epsilon=p.epsilon)
         else:
             self.search.restart()
         added = 0
@@ -300,6 +307,10 @@ class ImprovedAStar(ob.Planner):
     turn_from_start_yaw
         SE2 only: the first move pays the turn from the start yaw's nearest heading (True)
         or turns for free (False, like :func:`~improved_astar.search.plan.plan`).
+    epsilon
+        Suboptimality bound on the lattice (default 1: optimal): weighted A*, a path whose
+        lattice cost is at most epsilon times the lattice optimum, with fewer states
+        expanded (and so fewer validity calls).
     name
         Planner name; default ``"ImprovedAStar(k=..,headings=..,resolution=..)"`` with every
         non-default setting that changes results.
@@ -308,8 +319,9 @@ class ImprovedAStar(ob.Planner):
     def __init__(self, si: ob.SpaceInformation, k: float = DEFAULT_K, headings: int = 8, *,
                  diagonal: Diagonal | str = Diagonal.NO_CORNER_CUTTING,
                  resolution: float | None = None, turn_from_start_yaw: bool = True,
-                 name: str | None = None):
+                 epsilon: float = DEFAULT_EPSILON, name: str | None = None):
         kf = penalty_scale(k)
+        self.epsilon = suboptimality_bound(epsilon)
         lattice_moves(headings)  # ParameterError for anything but 8 or 16
         rule = choice(Diagonal, diagonal, "diagonal")
         if resolution is not None and not (isinstance(resolution, int | float)
@@ -331,6 +343,8 @@ class ImprovedAStar(ob.Planner):
             parts.append(str(self.diagonal))
         if not self.turn_from_start_yaw:
             parts.append("turn_from_start_yaw=False")
+        if self.epsilon != DEFAULT_EPSILON:
+            parts.append(f"epsilon={self.epsilon:g}")
         return f"{type(self).__name__}({','.join(parts)})"
 
     def _forget(self) -> None:
@@ -570,6 +584,8 @@ def _same_problem(a, b) -> bool:
     if a is None or b is None:
         return False
     return all(x is y for x, y in zip(a[0], b[0], strict=True)) and a[1] == b[1]
+
+
 def _pose_of(state, se2: bool) -> tuple[float, float, float]:
     if se2:
         return (float(state.getX()), float(state.getY()), float(state.getYaw()))

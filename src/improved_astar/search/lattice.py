@@ -35,7 +35,7 @@ from .._kernels.grid import PAD, octile
 from ..errors import InvalidGoal, InvalidStart, ParameterError, PlanningError
 from .costs import lattice_turn_costs
 from .moves import lattice_moves, swept_cells
-from .options import DEFAULT_K, Diagonal, penalty_scale
+from .options import DEFAULT_EPSILON, DEFAULT_K, Diagonal, penalty_scale, suboptimality_bound
 
 __all__ = ["LatticeResult", "LatticeSearch"]
 
@@ -160,6 +160,10 @@ class LatticeSearch:
         distance to the goals' bounding box (octile; Euclidean for 16 headings), which asks
         for nothing. Both are
         consistent: the optimal cost is the same, the expansions differ.
+    epsilon
+        Suboptimality bound in ``[1, MAX_EPSILON]``: weighted A* (f = g + epsilon h, no
+        state expanded twice) finds a path whose cost is at most epsilon times the optimum,
+        expanding fewer states. 1 (default): A*, optimal.
 
     A move j from cell c with incoming heading a to c + d_j is valid when its target and
     swept cells are free in layer j and, with per-heading layers, c is free in every layer on
@@ -181,7 +185,8 @@ class LatticeSearch:
 
     def __init__(self, free_layers: np.ndarray, goals, *, headings: int = 8,
                  k: float = DEFAULT_K, diagonal: Diagonal | str = Diagonal.NO_CORNER_CUTTING,
-                 validity=None, exact_distances: bool = True):
+                 validity=None, exact_distances: bool = True,
+                 epsilon: float = DEFAULT_EPSILON):
         layers = np.asarray(free_layers)
         if layers.ndim == 2:
             layers = layers[None]
@@ -192,6 +197,7 @@ class LatticeSearch:
         if layers.shape[0] not in (1, m):
             raise ParameterError(f"free_layers must have 1 or {m} layers, got {layers.shape[0]}")
         self.k = penalty_scale(k)
+        self.epsilon = suboptimality_bound(epsilon)
         rule = choice(Diagonal, diagonal, "diagonal")
         self.headings = m
         self.height, self.width = layers.shape[1:]
@@ -351,7 +357,8 @@ class LatticeSearch:
                 goal_x=self._goal_xy[0], goal_y=self._goal_xy[1],
                 use_turn_lb=len(self._goal_flat) == 1,
                 target_x=c % self._wp, target_y=c // self._wp, lazy=self._lazy,
-                removals=False, exact_distances=self._exact_distances, goal_box=self._goal_box,
+                weight=self.epsilon, removals=False, exact_distances=self._exact_distances,
+                goal_box=self._goal_box,
                 entry_blocked=self._entry_blocked, rot_blocked=self._rot_blocked,
                 requests=self._requests)
             if self._exact_distances:

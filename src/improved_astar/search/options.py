@@ -15,17 +15,24 @@ from .._enum import Option, choice
 from ..errors import ParameterError
 
 __all__ = [
+    "DEFAULT_EPSILON",
     "DEFAULT_K",
     "Diagonal",
+    "MAX_EPSILON",
     "Heuristic",
     "Method",
     "Mode",
     "SearchOptions",
     "penalty_scale",
+    "suboptimality_bound",
 ]
 
 #: The angle-penalty scale the paper recommends (section 3.1, Table 1).
 DEFAULT_K = 2.0
+#: Exact mode's suboptimality bound by default: optimal.
+DEFAULT_EPSILON = 1.0
+#: The largest bound accepted (weighting the heuristic more is a greedy search already).
+MAX_EPSILON = 1000.0
 
 
 class Method(Option):
@@ -75,6 +82,20 @@ def penalty_scale(k: object, name: str = "k") -> float:
     return kf
 
 
+def suboptimality_bound(epsilon: object, name: str = "epsilon") -> float:
+    """The suboptimality bound as a float in ``[1, MAX_EPSILON]``, else
+    :class:`ParameterError`."""
+    if isinstance(epsilon, bool):
+        raise ParameterError(f"{name} must be a number, got {epsilon!r}")
+    try:
+        value = float(epsilon)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number, got {epsilon!r}") from None
+    if not 1.0 <= value <= MAX_EPSILON:  # (NaN fails too)
+        raise ParameterError(f"{name} must be in [1, {MAX_EPSILON:g}], got {epsilon!r}")
+    return value
+
+
 @dataclass(frozen=True)
 class SearchOptions:
     """The options of :func:`~improved_astar.search.plan`, validated on construction.
@@ -92,6 +113,11 @@ class SearchOptions:
     heuristic : Heuristic
         For ``astar`` and paper mode (default ``octile``); exact mode and Theta* use their own,
         and ``landmarks`` is refused for them.
+    epsilon : float
+        Exact mode's suboptimality bound in ``[1, MAX_EPSILON]`` (default 1: optimal): a
+        weighted A* (the heuristic times epsilon, no state expanded twice) returns a path
+        whose J is at most epsilon times the optimum, expanding fewer states. The other
+        methods are optimal, so within any bound: they ignore it.
     """
 
     method: Method = Method.IMPROVED
@@ -99,9 +125,10 @@ class SearchOptions:
     mode: Mode = Mode.EXACT
     diagonal: Diagonal = Diagonal.NO_CORNER_CUTTING
     heuristic: Heuristic = Heuristic.OCTILE
+    epsilon: float = DEFAULT_EPSILON
 
     def __post_init__(self) -> None:
-        for name in ("method", "diagonal", "heuristic", "k"):
+        for name in ("method", "diagonal", "heuristic", "k", "epsilon"):
             object.__setattr__(self, name, self.check(name, getattr(self, name)))
         if self.method is Method.IMPROVED:
             object.__setattr__(self, "mode", self.check("mode", self.mode))
@@ -117,6 +144,8 @@ class SearchOptions:
         file's value can so be pinned to its key); ``KeyError`` for an unknown name."""
         if name == "k":
             return penalty_scale(value)
+        if name == "epsilon":
+            return suboptimality_bound(value)
         kind = {"method": Method, "mode": Mode, "diagonal": Diagonal, "heuristic": Heuristic}
         return choice(kind[name], value, name)
 

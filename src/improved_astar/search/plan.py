@@ -119,6 +119,7 @@ def plan(
     mode: Mode | str = SearchOptions.mode,
     diagonal: Diagonal | str = SearchOptions.diagonal,
     heuristic: Heuristic | str = SearchOptions.heuristic,
+    epsilon: float = SearchOptions.epsilon,
 ) -> PlanResult:
     """Plan from ``start`` to ``goal`` (cells ``(x, y)``) on ``grid``.
 
@@ -128,11 +129,12 @@ def plan(
         The occupancy grid.
     start, goal
         Free cells ``(x, y)`` of ``grid``.
-    method, k, mode, diagonal, heuristic
+    method, k, mode, diagonal, heuristic, epsilon
         See :class:`~improved_astar.search.options.SearchOptions`: ``astar``, ``improved``
         (the paper's k = 2 by default; ``mode`` ``exact`` or ``paper``) or ``theta*``;
         the diagonal rule; ``octile``, ``euclidean`` or ``landmarks`` (astar and paper mode:
-        a per-map differential heuristic built on first use, for maps queried many times).
+        a per-map differential heuristic built on first use, for maps queried many times);
+        exact mode's suboptimality bound (J at most epsilon times the optimum).
 
     Returns
     -------
@@ -153,7 +155,7 @@ def plan(
     >>> r.cells.tolist(), round(r.length, 3)
     ([[0, 0], [1, 1], [2, 2], [3, 2]], 3.828)
     """
-    opts = SearchOptions(method, k, mode, diagonal, heuristic)
+    opts = SearchOptions(method, k, mode, diagonal, heuristic, epsilon)
     if not isinstance(grid, GridMap):
         raise ParameterError(f"grid must be a GridMap, got {type(grid).__name__}")
     sx, sy = _check_cell(grid, start, "start")
@@ -166,7 +168,7 @@ def plan(
 
     if opts.method is Method.IMPROVED and opts.mode is Mode.EXACT:
         search = LatticeSearch(grid.free[None], [(gx, gy)], headings=8, k=opts.k,
-                               diagonal=opts.diagonal)
+                               diagonal=opts.diagonal, epsilon=opts.epsilon)
         search.add_start(sx, sy)
         search.run()
         res = search.result()
