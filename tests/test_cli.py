@@ -141,3 +141,19 @@ def test_plan_epsilon_bounds_exact_mode(capsys):
     assert basic["label"] == "basic A*"  # optimal methods ignore the bound
     assert main(args + ["--epsilon", "0.5"]) == 2
     assert "epsilon must be in [1, 1000], got 0.5" in capsys.readouterr().err
+
+
+def test_plan_anytime_reports_its_rounds(capsys):
+    args = ["plan", MAP, "--start", "0", "0", "--goal", "19", "19", "--json"]
+    assert main(args) == 0
+    (optimal,) = json.loads(capsys.readouterr().out)["results"]
+    assert main(args + ["--anytime", "30"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    (best,) = data["results"]
+    bounds = [r["bound"] for r in data["anytime"]]
+    assert bounds == sorted(bounds, reverse=True) and bounds[0] == 3.0 and bounds[-1] == 1.0
+    assert all(r["cost"] <= r["bound"] * optimal["cost"] + 1e-9 for r in data["anytime"])
+    assert best["cost"] == pytest.approx(optimal["cost"])
+    assert best["label"] == "improved (exact, k=2, anytime 30 s: bound 1)"
+    assert main(args + ["--anytime", "-1"]) == 2
+    assert "--anytime must be seconds >= 0, got -1" in capsys.readouterr().err

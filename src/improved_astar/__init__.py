@@ -22,6 +22,7 @@ from .errors import (
 from .maps import GridMap, Scenario, load_map, load_scenarios
 from .search import (
     DEFAULT_K,
+    AnytimeSolution,
     Diagonal,
     Heuristic,
     Landmarks,
@@ -33,6 +34,7 @@ from .search import (
     angle_cost,
     landmarks_for,
     plan,
+    plan_anytime,
 )
 
 __version__ = "0.1.0"
@@ -79,6 +81,7 @@ def __dir__():
 
 
 __all__ = [
+    "AnytimeSolution",
     "DEFAULT_K",
     "Diagonal",
     "GridMap",
@@ -101,5 +104,6 @@ __all__ = [
     "load_map",
     "load_scenarios",
     "plan",
+    "plan_anytime",
     *_LAZY,
 ]

@@ -14,12 +14,15 @@ import math
 import sys
 import time
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 from .errors import ImprovedAStarError
 from .maps import GridMap, load_map, load_scenarios
 from .metrics import METRICS, Metric, path_metrics
+from .search.anytime import AnytimeSolution, plan_anytime
 from .search.options import (
+    DEFAULT_ANYTIME_EPSILON,
     DEFAULT_EPSILON,
     DEFAULT_K,
     Diagonal,
@@ -44,13 +47,32 @@ def _label(method: str, mode: str, k: float, epsilon: float = DEFAULT_EPSILON) -
     return {"astar": "basic A*", "theta*": "Theta*"}[method]
 
 
-def _run_methods(grid: GridMap, start, goal, args) -> list[tuple[str, PlanResult]]:
-    out = []
+def _run_methods(grid: GridMap, start, goal, args) -> tuple[list[tuple[str, PlanResult]],
+                                                              list[AnytimeSolution]]:
+    """Each method's ``(label, result)``, and the rounds of an anytime exact mode."""
+    out: list[tuple[str, PlanResult]] = []
+    rounds: list[AnytimeSolution] = []
     for method in args.method:
+        if method == "improved" and args.mode == "exact" and args.anytime is not None:
+            if not args.anytime >= 0:  # (NaN too)
+                raise CLIError(f"--anytime must be seconds >= 0, got {args.anytime:g}")
+            first = (args.epsilon if args.epsilon != DEFAULT_EPSILON
+                     else DEFAULT_ANYTIME_EPSILON)
+            rounds = list(plan_anytime(grid, start, goal, k=args.k, diagonal=args.diagonal,
+                                       epsilon=first, seconds=args.anytime))
+            if rounds:  # the best path, with the work of every round
+                last = rounds[-1]
+                r = replace(last.result, expansions=last.expansions, time_s=last.elapsed_s)
+            else:
+                r = PlanResult.none(Method.IMPROVED.value, Mode.EXACT.value, args.k)
+            bound = f"bound {rounds[-1].bound:g}" if rounds else "no path in time"
+            out.append((f"improved (exact, k={args.k:g}, anytime {args.anytime:g} s: {bound})",
+                        r))
+            continue
         r = plan(grid, start, goal, method=method, k=args.k, mode=args.mode,
                  diagonal=args.diagonal, heuristic=args.heuristic, epsilon=args.epsilon)
         out.append((_label(method, args.mode, args.k, args.epsilon), r))
-    return out
+    return out, rounds
 
 
 class _Column:
@@ -130,13 +152,17 @@ def _smooth_results(grid: GridMap, results, stages: list[str]) -> list[tuple[str
 def cmd_plan(args) -> int:
     grid = load_map(args.map)
     start, goal = tuple(args.start), tuple(args.goal)
-    results = _run_methods(grid, start, goal, args)
+    results, rounds = _run_methods(grid, start, goal, args)
     rows = [(label, _result_metrics(grid, r)) for label, r in results]
     smoothed = _smooth_results(grid, results, args.smooth) if args.smooth else []
     if args.json:
         payload = {"map": str(args.map), "start": start, "goal": goal, "results": [
             {"label": label, "method": r.method, "mode": r.mode, "k": r.k, **m,
              "cells": r.cells.tolist()} for (label, r), (_, m) in zip(results, rows)]}
+        if rounds:
+            payload["anytime"] = [{"bound": a.bound, "cost": a.result.cost,
+                                   "expansions": a.expansions, "time_s": a.elapsed_s}
+                                  for a in rounds]
         if smoothed:
             payload["smoothed"] = [{"label": label, **m, "points": pts.tolist()}
                                    for label, pts, m in smoothed]
@@ -147,6 +173,9 @@ def cmd_plan(args) -> int:
         for label, r in results:
             if not r.found:
                 print(f"{label}: no path from {start} to {goal}")
+        for a in rounds:
+            print(f"anytime: bound {a.bound:<6g} J {a.result.cost:.2f} after {a.elapsed_s:.3f} s "
+                  f"({a.expansions} expansions)")
     if args.plot:
         from .plotting import plot_paths, save_figure
 
@@ -207,6 +236,9 @@ def _add_search_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--diagonal", choices=Diagonal.values(), default=d.diagonal.value)
     p.add_argument("--heuristic", choices=Heuristic.values(), default=d.heuristic.value,
                    help="landmarks: for astar and paper mode, built on the first query")
+    p.add_argument("--anytime", type=float, metavar="SECONDS",
+                   help="exact mode, anytime: a first path with bound EPSILON (default "
+                        f"{DEFAULT_ANYTIME_EPSILON:g}), then better ones, within SECONDS")
     p.add_argument("--epsilon", type=float, default=d.epsilon,
                    help="exact mode: J at most EPSILON times the optimum, fewer expansions "
                         f"(weighted A*; default {d.epsilon:g}: optimal)")

@@ -1,7 +1,8 @@
 """Grid search: basic A*, the improved A* of the paper (paper and exact modes), Theta*, the
 heading lattice the OMPL planner searches, and landmarks for repeated queries.
 
-:func:`plan` (:mod:`.plan`) is the front end; :mod:`.options` declares its options once;
+:func:`plan` (:mod:`.plan`) is the front end, :func:`plan_anytime` (:mod:`.anytime`) its
+anytime exact mode; :mod:`.options` declares its options once;
 :mod:`.costs` holds eq. 5 and the turn tables built from it; one module per search
 (:mod:`.astar`, :mod:`.paper`, :mod:`.thetastar`, :mod:`.lattice`) wraps its compiled kernel;
 :mod:`.landmarks` builds the differential heuristic; :mod:`.moves` and :mod:`.padded` are the
@@ -9,6 +10,7 @@ geometry they share.
 """
 
 from ..errors import InvalidGoal, InvalidStart, ParameterError, PlanningError
+from .anytime import AnytimeSolution, plan_anytime
 from .costs import angle_cost
 from .landmarks import Landmarks, landmarks_for
 from .lattice import LatticeResult, LatticeSearch
@@ -17,6 +19,7 @@ from .options import DEFAULT_K, Diagonal, Heuristic, Method, Mode, SearchOptions
 from .plan import PlanResult, plan
 
 __all__ = [
+    "AnytimeSolution",
     "DEFAULT_K",
     "Diagonal",
     "Heuristic",
@@ -36,4 +39,5 @@ __all__ = [
     "landmarks_for",
     "lattice_moves",
     "plan",
+    "plan_anytime",
 ]

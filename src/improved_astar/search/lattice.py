@@ -414,15 +414,20 @@ class LatticeSearch:
         ``heading + 1`` (either way) out of the lattice. Takes effect at :meth:`restart`."""
         self._rot_blocked[self._state_id(x, y, heading)] = 1
 
-    def restart(self) -> None:
+    def restart(self, epsilon: float | None = None) -> None:
         """Search again from nothing expanded, over everything learned: the validity found
         out, the motions removed and the backward distances are kept (they stay lower bounds
-        when motions are removed). Add the starts again before :meth:`run`."""
+        when motions are removed), with a new suboptimality bound if ``epsilon`` is given
+        (an anytime search's next round). Add the starts again before :meth:`run`."""
+        if epsilon is not None:
+            self.epsilon = suboptimality_bound(epsilon)
         counters = self._state.counters
         self._backward_counts[:] = (counters[K.BACKWARD_HEAP_SIZE],
                                     counters[K.BACKWARD_EXPANSIONS])
-        if self._world is not None and (self._entry_blocked.any() or self._rot_blocked.any()):
-            self._world = self._world._replace(removals=True)
+        if self._world is not None:
+            removals = bool(self._entry_blocked.any() or self._rot_blocked.any())
+            self._world = self._world._replace(removals=self._world.removals or removals,
+                                               weight=self.epsilon)
         self._expansions_before = self.total_expansions
         self._fresh_forward()
 

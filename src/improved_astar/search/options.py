@@ -15,6 +15,7 @@ from .._enum import Option, choice
 from ..errors import ParameterError
 
 __all__ = [
+    "DEFAULT_ANYTIME_EPSILON",
     "DEFAULT_EPSILON",
     "DEFAULT_K",
     "Diagonal",
@@ -31,6 +32,8 @@ __all__ = [
 DEFAULT_K = 2.0
 #: Exact mode's suboptimality bound by default: optimal.
 DEFAULT_EPSILON = 1.0
+#: The first round's bound of an anytime search by default.
+DEFAULT_ANYTIME_EPSILON = 3.0
 #: The largest bound accepted (weighting the heuristic more is a greedy search already).
 MAX_EPSILON = 1000.0
 

@@ -86,6 +86,14 @@ class PlanResult:
     def __bool__(self) -> bool:
         return self.found
 
+    @classmethod
+    def none(cls, method: str, mode: str | None, k: float, expansions: int = 0,
+             time_s: float = 0.0) -> PlanResult:
+        """The result of a search that found no path."""
+        empty = np.zeros((0, 2), np.int64)
+        return cls(False, empty, empty.astype(float), math.inf, math.inf, expansions, time_s,
+                   method, mode, k)
+
 
 def _check_cell(grid: GridMap, cell, name: str) -> tuple[int, int]:
     error = InvalidStart if name == "start" else InvalidGoal
@@ -107,6 +115,32 @@ def _check_cell(grid: GridMap, cell, name: str) -> tuple[int, int]:
     if grid.occupancy[y, x]:
         raise error(f"{name} ({x}, {y}) is on an obstacle")
     return x, y
+
+
+def check_problem(grid: GridMap, start, goal) -> tuple[tuple[int, int], tuple[int, int]]:
+    """``(start, goal)`` as integer cells of ``grid``, or the error saying what is wrong."""
+    if not isinstance(grid, GridMap):
+        raise ParameterError(f"grid must be a GridMap, got {type(grid).__name__}")
+    return _check_cell(grid, start, "start"), _check_cell(grid, goal, "goal")
+
+
+def exact_search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int],
+                 opts: SearchOptions) -> LatticeSearch:
+    """Exact mode's search on ``grid`` (cells checked), its start added."""
+    search = LatticeSearch(grid.free[None], [goal], headings=8, k=opts.k,
+                           diagonal=opts.diagonal, epsilon=opts.epsilon)
+    search.add_start(*start)
+    return search
+
+
+def exact_result(search: LatticeSearch, elapsed: float, opts: SearchOptions) -> PlanResult:
+    """What exact mode's ``search`` found, as a :class:`PlanResult` (no partial paths)."""
+    res = search.result()
+    done = dict(method=Method.IMPROVED.value, mode=Mode.EXACT.value, k=opts.k)
+    if not res.found:
+        return PlanResult.none(**done, expansions=res.expansions, time_s=elapsed)
+    return PlanResult(True, res.cells, res.cells.astype(float) + 0.5, res.length, res.cost,
+                      res.expansions, elapsed, headings=res.headings, **done)
 
 
 def plan(
@@ -156,10 +190,7 @@ def plan(
     ([[0, 0], [1, 1], [2, 2], [3, 2]], 3.828)
     """
     opts = SearchOptions(method, k, mode, diagonal, heuristic, epsilon)
-    if not isinstance(grid, GridMap):
-        raise ParameterError(f"grid must be a GridMap, got {type(grid).__name__}")
-    sx, sy = _check_cell(grid, start, "start")
-    gx, gy = _check_cell(grid, goal, "goal")
+    (sx, sy), (gx, gy) = check_problem(grid, start, goal)
     used_mode = opts.mode.value if opts.method is Method.IMPROVED else None
     done = dict(method=opts.method.value, mode=used_mode, k=opts.k)
     free = padded_free(grid)
@@ -167,18 +198,9 @@ def plan(
     t0 = time.perf_counter()
 
     if opts.method is Method.IMPROVED and opts.mode is Mode.EXACT:
-        search = LatticeSearch(grid.free[None], [(gx, gy)], headings=8, k=opts.k,
-                               diagonal=opts.diagonal, epsilon=opts.epsilon)
-        search.add_start(sx, sy)
+        search = exact_search(grid, (sx, sy), (gx, gy), opts)
         search.run()
-        res = search.result()
-        elapsed = time.perf_counter() - t0
-        if not res.found:  # plan() reports no partial paths; LatticeSearch does
-            empty = np.zeros((0, 2), np.int64)
-            return PlanResult(False, empty, empty.astype(float), math.inf, math.inf,
-                              res.expansions, elapsed, **done)
-        return PlanResult(True, res.cells, res.cells.astype(float) + 0.5, res.length, res.cost,
-                          res.expansions, elapsed, headings=res.headings, **done)
+        return exact_result(search, time.perf_counter() - t0, opts)
 
     flat = free.ravel()
     s_idx, g_idx = flat_index(sx, sy, wp), flat_index(gx, gy, wp)
