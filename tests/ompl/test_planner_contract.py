@@ -304,3 +304,36 @@ def test_epsilon_bounds_the_lattice_cost():
     assert "epsilon" not in name1 and name2.endswith(",epsilon=2)")
     with pytest.raises(ParameterError, match=r"epsilon must be in \[1, 1000\]"):
         ImprovedAStar(world.si, epsilon=0.5)
+
+
+def test_anytime_returns_better_paths_until_the_lattice_optimum():
+    boxes = [(2.0, 2.0, 3.0, 7.0), (5.0, 0.0, 5.5, 4.0), (5.0, 6.0, 5.5, 10.0)]
+    optimal = DiscWorld(boxes)
+    optimal.goal((0.5, 5.0, 0.0), (9.5, 5.0, 0.0))
+    reference = ImprovedAStar(optimal.si)
+    optimal.ss.setPlanner(reference)
+    assert optimal.ss.solve(30.0) == S.EXACT_SOLUTION
+
+    world = DiscWorld(boxes)
+    world.goal((0.5, 5.0, 0.0), (9.5, 5.0, 0.0))
+    planner = ImprovedAStar(world.si, anytime=True)
+    assert planner.getName().endswith(",anytime)")
+    world.ss.setPlanner(planner)
+    # stopped early (a few polls): the first rounds' paths, with their bound
+    bounds, costs = [], []
+    for _ in range(500):
+        status = world.ss.solve(_polls(3))  # one chunk of the search per call
+        if world.ss.haveExactSolutionPath():
+            assert status == S.EXACT_SOLUTION
+            if not bounds or planner.stats.bound < bounds[-1]:
+                bounds.append(planner.stats.bound)
+                costs.append(planner.stats.lattice_cost)
+                world.assert_path_is_valid(world.ss.getSolutionPath())
+            if bounds[-1] == 1.0:
+                break
+    assert bounds[0] > 1.0 and bounds == sorted(bounds, reverse=True)
+    assert costs == sorted(costs, reverse=True)
+    assert all(c <= b * reference.stats.lattice_cost + 1e-9 for b, c in zip(bounds, costs))
+    assert costs[-1] == pytest.approx(reference.stats.lattice_cost)
+    assert world.ss.solve(1.0) == S.EXACT_SOLUTION  # finished: the same answer again
+    assert planner.stats.lattice_cost == costs[-1]

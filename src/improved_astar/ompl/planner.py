@@ -47,9 +47,11 @@ from ompl import util as ou
 
 from .._enum import choice
 from ..errors import InvalidStart, ParameterError
+from ..search.anytime import epsilon_schedule
 from ..search.lattice import LatticeResult, LatticeSearch
 from ..search.moves import heading_yaws, lattice_moves
 from ..search.options import (
+    DEFAULT_ANYTIME_EPSILON,
     DEFAULT_EPSILON,
     DEFAULT_K,
     Diagonal,
@@ -71,7 +73,8 @@ _CHUNK_SECONDS = 0.01  # the search runs in chunks of about this long between pt
 class SolveStats:
     """What the planner has done for the current problem (times in seconds): ``levels`` the
     resolutions searched, ``state_checks`` / ``motion_checks`` the calls to ``si.isValid`` /
-    ``si.checkMotion`` it made, ``repairs`` the motions it removed."""
+    ``si.checkMotion`` it made, ``repairs`` the motions it removed, ``bound`` the proven
+    suboptimality bound of the lattice path returned (1: optimal on the lattice)."""
 
     total_s: float = 0.0
     expansions: int = 0
@@ -81,6 +84,7 @@ class SolveStats:
     levels: list[float] = field(default_factory=list)
     lattice_cost: float = math.inf
     lattice_length: float = math.inf
+    bound: float = math.inf
     status: str = ""
     notes: list[str] = field(default_factory=list)
 
@@ -175,15 +179,15 @@ class _Level:
         if not goal_cells or not usable:
             self.search, self.status = None, "failed"
             return
+        p = self.planner
         if self.search is None:
-            p = self.planner
             self.search = LatticeSearch(self.validity.layers, np.array(goal_cells, np.int64),
                                         headings=p.headings, k=p.k, diagonal=p.diagonal,
                                         validity=self.validity.states,
                                         exact_distances=not self.validity.lazy,
-                                        epsilon=p.epsilon)
+                                        epsilon=p.round_epsilon)
         else:
-            self.search.restart()
+            self.search.restart(p.round_epsilon)
         added = 0
         for s in usable:
             try:
@@ -310,7 +314,14 @@ class ImprovedAStar(ob.Planner):
     epsilon
         Suboptimality bound on the lattice (default 1: optimal): weighted A*, a path whose
         lattice cost is at most epsilon times the lattice optimum, with fewer states
-        expanded (and so fewer validity calls).
+        expanded.
+    anytime
+        Return better paths until the termination condition: a first path with bound
+        ``epsilon`` (:data:`~improved_astar.search.options.DEFAULT_ANYTIME_EPSILON` if
+        epsilon is 1), then rounds with tighter bounds (the schedule of
+        :func:`~improved_astar.search.anytime.epsilon_schedule`), each better path added to
+        the problem definition, until the lattice optimum (``solve()`` then returns) or the
+        termination condition. ``stats.bound`` is the proven bound reached.
     name
         Planner name; default ``"ImprovedAStar(k=..,headings=..,resolution=..)"`` with every
         non-default setting that changes results.
@@ -319,9 +330,14 @@ class ImprovedAStar(ob.Planner):
     def __init__(self, si: ob.SpaceInformation, k: float = DEFAULT_K, headings: int = 8, *,
                  diagonal: Diagonal | str = Diagonal.NO_CORNER_CUTTING,
                  resolution: float | None = None, turn_from_start_yaw: bool = True,
-                 epsilon: float = DEFAULT_EPSILON, name: str | None = None):
+                 epsilon: float = DEFAULT_EPSILON, anytime: bool = False,
+                 name: str | None = None):
         kf = penalty_scale(k)
         self.epsilon = suboptimality_bound(epsilon)
+        self.anytime = bool(anytime)
+        first = (DEFAULT_ANYTIME_EPSILON if self.anytime and self.epsilon == DEFAULT_EPSILON
+                 else self.epsilon)
+        self._schedule = epsilon_schedule(first) if self.anytime else [self.epsilon]
         lattice_moves(headings)  # ParameterError for anything but 8 or 16
         rule = choice(Diagonal, diagonal, "diagonal")
         if resolution is not None and not (isinstance(resolution, int | float)
@@ -345,14 +361,23 @@ class ImprovedAStar(ob.Planner):
             parts.append("turn_from_start_yaw=False")
         if self.epsilon != DEFAULT_EPSILON:
             parts.append(f"epsilon={self.epsilon:g}")
+        if self.anytime:
+            parts.append("anytime")
         return f"{type(self).__name__}({','.join(parts)})"
 
     def _forget(self) -> None:
         self._levels: list[_Level] = []
         self._key = None
         self._solution: list | None = None
+        self._round = 0  # index into the bounds' schedule
+        self._finished = False  # the last round is done: the same answer from now on
         self.stats = SolveStats()
         self.last_result: LatticeResult | None = None
+
+    @property
+    def round_epsilon(self) -> float:
+        """The bound of the current round (the only one unless ``anytime``)."""
+        return self._schedule[self._round]
 
     # -- OMPL interface -----------------------------------------------------------------
     def clear(self) -> None:
@@ -426,7 +451,7 @@ class ImprovedAStar(ob.Planner):
         if not _same_problem(key, self._key):  # a new problem, or a changed one: start over
             self._forget()
             self._key = key
-        if self._solution is not None:  # solved already: the same answer again
+        if self._finished:  # solved already: the same answer again
             return self._report_exact(si, pdef)
         if not self._levels:
             res = self.resolution if self.resolution is not None else default_resolution(si)
@@ -443,11 +468,22 @@ class ImprovedAStar(ob.Planner):
                 bad, valid_poses = level.check_path(poses, tags)
                 self._count()
                 if bad is None:
-                    self.last_result = res
-                    self.stats.lattice_cost = res.cost
-                    self.stats.lattice_length = res.length * level.lattice.resolution
-                    self._solution = valid_poses
-                    return self._report_exact(si, pdef)
+                    if res.cost < self.stats.lattice_cost:  # a better path: report it
+                        self.last_result = res
+                        self.stats.lattice_cost = res.cost
+                        self.stats.lattice_length = res.length * level.lattice.resolution
+                        self._solution = valid_poses
+                        self._report_exact(si, pdef)
+                    self.stats.bound = self.round_epsilon
+                    if self._round + 1 == len(self._schedule):
+                        self._finished = True
+                        return _STATUS(_STATUS.EXACT_SOLUTION)
+                    self._round += 1
+                    self._log(f"lattice cost {self.stats.lattice_cost:.6g} within "
+                              f"{self.stats.bound:g} of the optimum; next bound "
+                              f"{self.round_epsilon:g}")
+                    level.new_search()
+                    continue
                 level.remove(tags[bad])
                 self.stats.repairs += 1
                 level.new_search()
@@ -455,6 +491,8 @@ class ImprovedAStar(ob.Planner):
             # no path on this lattice
             if not self._refine(si, starts, goal):
                 break
+        if self._solution is not None:  # an anytime search stopped between rounds
+            return _STATUS(_STATUS.EXACT_SOLUTION)
         return self._report_inexact(si, pdef, goal, timed_out=bool(ptc()))
 
     def _add_level(self, lattice: Lattice, starts, goal) -> None:
