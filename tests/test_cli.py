@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -12,6 +13,7 @@ import pytest
 
 from improved_astar.cli import main
 from tests.conftest import PAPER_MAPS
+from tests.hostile import npy_bytes, png_bytes
 from tests.reference import dense_free
 
 
@@ -157,3 +159,160 @@ def test_plan_anytime_reports_its_rounds(capsys):
     assert best["label"] == "improved (exact, k=2, anytime 30 s: bound 1)"
     assert main(args + ["--anytime", "-1"]) == 2
     assert "--anytime must be seconds >= 0, got -1" in capsys.readouterr().err
+
+
+# -- hostile and unusual input: one clear line, exit 2 --------------------------------------------
+def test_json_has_null_for_an_infinite_clearance(tmp_path, capsys):
+    np.save(tmp_path / "empty.npy", np.zeros((3, 4), bool))  # no obstacle: clearance inf
+    assert main(["plan", str(tmp_path / "empty.npy"), "--start", "0", "0", "--goal", "3", "2",
+                 "--json"]) == 0
+
+    def no_constants(name):
+        raise AssertionError(f"{name} is not JSON")
+
+    data = json.loads(capsys.readouterr().out, parse_constant=no_constants)
+    (res,) = data["results"]
+    assert res["found"] and res["min_clearance"] is None and res["length"] > 0
+
+
+def test_plot_prints_the_file_it_writes(tmp_path, capsys):
+    args = ["plan", MAP, "--start", "0", "0", "--goal", "19", "19", "--plot"]
+    assert main(args + [str(tmp_path / "out")]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == f"figure: {tmp_path / 'out.png'}"
+    assert (tmp_path / "out.png").read_bytes()[:4] == b"\x89PNG"
+    assert main(args + [str(tmp_path / "out.xyz")]) == 2  # refused before any work
+    assert "cannot draw a figure as '.xyz'" in capsys.readouterr().err
+    assert not (tmp_path / "out.xyz").exists()
+
+
+def test_rotated_map_server_origin(tmp_path, capsys):
+    # nav2's test map has origin [2.0, 3.0, 1.0]: plan, smooth and draw in its rotated frame
+    from PIL import Image
+
+    Image.fromarray(np.full((6, 8), 255, np.uint8)).save(tmp_path / "t.png")
+    (tmp_path / "t.yaml").write_text("image: t.png\nresolution: 0.1\norigin: [2.0, 3.0, 1.0]\n"
+                                     "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    args = ["plan", str(tmp_path / "t.yaml"), "--start", "0", "0", "--goal", "7", "3"]
+    assert main(args + ["--smooth", "rk4", "--json", "--plot", str(tmp_path / "t.png")]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["results"][0]["cells"][-1] == [7, 3]
+    assert data["smoothed"][0]["points"][-1] == pytest.approx([7.5, 3.5])  # map coordinates
+    assert (tmp_path / "t.png").stat().st_size > 1000
+
+
+_LAUGHS = "".join(f"{c}: &{c} [{', '.join([f'*{p}'] * 9)}]\n" for p, c in zip("abcdefgh",
+                                                                              "bcdefghi"))
+_LAUGHS = 'a: &a ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]\n' + _LAUGHS
+_GOOD = {"image": "ok.pgm", "resolution": "0.05", "origin": "[0.0, 0.0, 0.0]"}
+
+
+def _hostile_inputs(d: Path) -> list[tuple[str, list[str], str | None, str]]:
+    """(id, CLI arguments, the file the message must name, words of the problem) for files
+    built in ``d``: each must fail with one line and exit status 2."""
+    (d / "ok.pgm").write_bytes(b"P5 2 2 255 " + b"\xff" * 4)
+    (d / "dir.map").mkdir()
+    (d / "image-dir").mkdir()
+    os.mkfifo(d / "pipe.yaml")
+    os.mkfifo(d / "pipe.pgm")
+    cases = []
+
+    def plan(name: str) -> list[str]:
+        return ["plan", str(d / name), "--start", "0", "0", "--goal", "1", "0"]
+
+    def add(name: str, content: bytes | str | None, words: str, named: str | None = None,
+            extra: tuple[str, ...] = ()) -> None:
+        if content is not None:
+            (d / name).write_bytes(content.encode() if isinstance(content, str) else content)
+        cases.append((name, plan(name) + list(extra), named or name, words))
+
+    def yaml(name: str, words: str, named: str | None = None, prefix: str = "", **fields):
+        meta = {**_GOOD, **fields}
+        add(name, prefix + "".join(f"{k}: {v}\n" for k, v in meta.items() if v is not None),
+            words, named)
+
+    # MovingAI text maps
+    add("empty.map", b"", "missing the 'map' line")
+    add("wide.map", "type octile\nheight 1\nwidth 1000000000000\nmap\n...\n", "limit of")
+    add("binary.map", bytes(range(256)) * 4, "not an ASCII MovingAI map")
+    add("newlines.map", b"\n" * 1_000_000, "missing the 'map' line")
+    add("longline.map", b"x" * 1_000_000, "unexpected header line 'xxxx")
+    # .npy arrays
+    add("empty.npy", b"", "not a readable .npy array")
+    add("square.npy", npy_bytes((10**8, 10**8)), "limit of")
+    add("strip.npy", npy_bytes((1, 10**12)), "limit of")
+    add("truncated.npy", npy_bytes((100, 100), data=bytes(10)), "but the file holds 10")
+    add("strings.npy", npy_bytes((2, 2), "<U3", bytes(48)), "boolean, integer or float array")
+    add("objects.npy", npy_bytes((1, 1), "|O", bytes(8)), "boolean, integer or float array")
+    add("cube.npy", npy_bytes((2, 2, 2), data=bytes(8)), "expected a non-empty 2-D array")
+    add("magic.npy", b"\x93NUMPY\x09\x00garbage", ".npy format version 9.0 is not supported")
+    add("header.npy", b"\x93NUMPY\x01\x00\x10\x00{'descr': 1}    \n", "not a readable .npy")
+    # images
+    add("bomb.pgm", b"P5\n100000000 100000000\n255\n" + bytes(16), "limit of")
+    add("thin.pgm", b"P5\n8000 8000\n255\n" + bytes(10), "at least 64,000,000 bytes")
+    add("bomb.png", png_bytes(100000, 100000), "limit of")
+    add("junk.png", b"\x89PNG\r\n\x1a\n" + b"junk" * 10, "cannot read image")
+    # map_server YAML: the billion laughs in each field, then odd files and types
+    for key in ("image", "mode", "resolution", "origin"):
+        yaml(f"laughs-{key}.yaml", "aliases (*name) are not accepted", prefix=_LAUGHS,
+             **{key: "*i"})
+    add("binary.yaml", b"image: ok.pgm\n\xff\xfe\x00\x81\x80", "not a UTF-8 text file")
+    add("deep.yaml", b"image: " + b"[" * 20000 + b"]" * 20000, "nested too deeply")
+    add("large.yaml", "#" * 70000, "more than the 65,536")
+    add("nul.yaml", "image: ok.pgm\nresolution: 1\0\n", "special characters are not allowed")
+    yaml("longname.yaml", "cannot be opened", image="x" * 300 + ".pgm")
+    yaml("missing.yaml", "image '", image="missing.pgm")
+    yaml("imagedir.yaml", "is a directory", image="image-dir")
+    yaml("imagepipe.yaml", "is a named pipe", image="pipe.pgm")
+    yaml("imageself.yaml", "cannot read image", image="imageself.yaml")
+    yaml("reslist.yaml", "'resolution' must be a number", resolution="[1, 2]")
+    yaml("resbig.yaml", "'resolution' must be a number", resolution="1" + "0" * 400)
+    yaml("resdigits.yaml", "invalid YAML", resolution="1" + "0" * 5000)
+    yaml("resoverflow.yaml", "the limit is 1e+12 m", resolution="1.0e+308")
+    yaml("originstr.yaml", "'origin' must be [x, y, yaw] of numbers", origin="[a, b, c]")
+    yaml("modelist.yaml", "'mode' must be trinary, scale or raw", mode="[scale]")
+    yaml("tag.yaml", "invalid YAML", image="!!python/object/apply:os.system [ls]")
+    yaml("noimage.yaml", "missing required key 'image'", image=None)
+    # paths
+    add("x" * 300 + ".map", None, "cannot be opened")
+    add("dir.map", None, "is a directory")
+    add("pipe.yaml", None, "is a named pipe")
+    add("map.txt", "x", "unsupported map format")
+    # parameters
+    cases.append(("k", plan("ok.pgm") + ["--k", "1e308"], None,
+                  "k must be a finite number in [0, 1e+06], got 1e+308"))
+    add("ok.pgm", None, "cannot draw a figure as '.xyz'", str(d / "fig.xyz"),
+        extra=("--plot", str(d / "fig.xyz")))
+    return cases
+
+
+_LIMITED_CLI = """import resource, runpy, sys
+resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))  # 1 GiB
+resource.setrlimit(resource.RLIMIT_CPU, (10, 11))  # 10 s: SIGXCPU kills it
+sys.argv[0] = "improved-astar"
+runpy.run_module("improved_astar.cli", run_name="__main__", alter_sys=True)
+"""
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="named pipes are POSIX")
+def test_hostile_inputs_fail_in_one_line(tmp_path):
+    from concurrent.futures import ThreadPoolExecutor
+
+    cases = _hostile_inputs(tmp_path)
+    assert len(cases) >= 40
+
+    def run(case):
+        # the timeout only catches a hang (a pipe opened); CPU and memory are the limits above
+        return subprocess.run([sys.executable, "-c", _LIMITED_CLI, *case[1]],
+                              capture_output=True, text=True, timeout=60, cwd=tmp_path)
+
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        results = list(pool.map(run, cases))
+    failures = []
+    for (name, _, named, words), r in zip(cases, results, strict=True):
+        lines = r.stderr.strip().splitlines()
+        ok = (r.returncode == 2 and r.stdout == "" and "Traceback" not in r.stderr
+              and len(lines) == 1 and lines[0].startswith("improved-astar: error: ")
+              and (named is None or named in lines[0]) and words in lines[0])
+        if not ok:
+            failures.append(f"{name[:40]}: exit {r.returncode}, stderr {r.stderr[-300:]!r}")
+    assert not failures, "\n".join(failures)

@@ -17,6 +17,8 @@ from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 from .errors import ImprovedAStarError
 from .maps import GridMap, load_map, load_scenarios
 from .metrics import METRICS, Metric, path_metrics
@@ -135,6 +137,9 @@ def _smooth_results(grid: GridMap, results, stages: list[str]) -> list[tuple[str
     from .ompl.space_information import make_space_information
     from .ompl.spaces import array_to_path, path_to_array
 
+    # In the map's own axes (a rotated map_server origin turns the world, not the cells): the
+    # results come back in map coordinates through the same grid.
+    grid = grid.unrotated()
     si = make_space_information(grid, kind="r2")
     out = []
     for label, r in results:
@@ -149,7 +154,28 @@ def _smooth_results(grid: GridMap, results, stages: list[str]) -> list[tuple[str
     return out
 
 
+def _json_ready(value):
+    """``value`` with every non-finite float as None (JSON has no Infinity: a map without
+    obstacles has ``min_clearance`` inf) and NumPy scalars and arrays as Python values."""
+    if isinstance(value, dict):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, list | tuple | np.ndarray):
+        return [_json_ready(v) for v in value]
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    if isinstance(value, int | np.integer):
+        return int(value)
+    if isinstance(value, float | np.floating):
+        return float(value) if math.isfinite(value) else None
+    return value
+
+
 def cmd_plan(args) -> int:
+    figure = None
+    if args.plot:
+        from .plotting import figure_path
+
+        figure = figure_path(args.plot)  # a bad extension fails before any work
     grid = load_map(args.map)
     start, goal = tuple(args.start), tuple(args.goal)
     results, rounds = _run_methods(grid, start, goal, args)
@@ -166,7 +192,7 @@ def cmd_plan(args) -> int:
         if smoothed:
             payload["smoothed"] = [{"label": label, **m, "points": pts.tolist()}
                                    for label, pts, m in smoothed]
-        print(json.dumps(payload, indent=2, default=float))
+        print(json.dumps(_json_ready(payload), indent=2, allow_nan=False))
     else:
         print(f"{grid.name}: {grid.width} x {grid.height}, start {start}, goal {goal}")
         print(format_table(rows + [(label, m) for label, _, m in smoothed], _TIMING))
@@ -182,7 +208,10 @@ def cmd_plan(args) -> int:
         paths = {label: r.path for label, r in results if r.found}
         paths.update({label: pts for label, pts, _ in smoothed})
         fig = plot_paths(grid, paths, start=start, goal=goal, title=grid.name)
-        out = save_figure(fig, args.plot)
+        try:
+            out = save_figure(fig, figure)
+        except OSError as exc:
+            raise CLIError(f"cannot write the figure {figure}: {exc.strerror or exc}") from None
         if not args.json:
             print(f"figure: {out}")
     return 0 if all(r.found for _, r in results) else 1
@@ -293,7 +322,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.func(args)
     except (ImprovedAStarError, FileNotFoundError) as exc:  # the user's input; bugs propagate
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        # one line, even for a file name with a line break in it
+        message = str(exc).replace("\r", "\\r").replace("\n", "\\n")
+        print(f"{PROG}: error: {message}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)

@@ -6,7 +6,7 @@ import pytest
 
 from improved_astar.ompl.pipelines import STAGES, simplify_path
 from improved_astar.ompl.space_information import make_space_information
-from improved_astar.ompl.spaces import array_to_path
+from improved_astar.ompl.spaces import array_to_path, path_to_array
 from tests.worlds import maze, world_path
 
 
@@ -28,3 +28,16 @@ def test_simplify_path_pipeline():
         simplify_path(path, si, ["reduceVertices", "rk5"])
     for name in STAGES:
         assert name in str(err.value)
+
+
+def test_a_single_state_passes_through_every_stage():
+    # plan() with start == goal gives one state; OMPL's perturbPath used to crash on it
+    grid = maze()
+    si = make_space_information(grid, kind="r2")
+    point = world_path(grid, "astar")[:1]
+    path = array_to_path(si, point)
+    report = simplify_path(path, si, list(STAGES), grid=grid)
+    assert [s.name for s in report.stages] == list(STAGES)
+    assert not report.changed and all(s.states == 1 for s in report.stages)
+    assert path_to_array(path).tolist() == point.tolist()
+    assert report.rk4[0].passthrough

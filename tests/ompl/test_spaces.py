@@ -68,3 +68,17 @@ def test_path_round_trip_r2_and_bad_input():
         array_to_path(si, np.zeros((3, 4)))
     with pytest.raises(ValueError, match="NaN"):
         array_to_path(si, [[0.0, np.nan]])
+
+
+def test_rotated_maps_are_refused_with_the_reason():
+    from improved_astar.ompl.collision import CollisionWorld
+    from improved_astar.ompl.rk4_stage import RK4Smoother
+
+    grid = GridMap(np.zeros((4, 6), bool), resolution=0.1, origin=(2.0, 3.0), yaw=1.0)
+    for build in (lambda: make_space(grid, "r2"), lambda: make_space_information(grid),
+                  lambda: CollisionWorld.from_grid(grid),
+                  lambda: RK4Smoother(make_space_information(grid.unrotated()), grid=grid)):
+        with pytest.raises(ValueError, match="origin yaw is 1 rad: pass grid.unrotated()"):
+            build()
+    b = make_space(grid.unrotated(), "r2").getBounds()  # the same cells, the map's own axes
+    assert list(b.low) == [2.0, 3.0] and list(b.high) == pytest.approx([2.6, 3.4])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import inspect
+import re
 
 import pytest
 
@@ -45,7 +46,7 @@ def test_the_defaults_are_declared_once():
     ("method", "dijkstra", "method must be one of 'astar', 'improved', 'theta*'"),
     ("diagonal", None, "diagonal must be one of"),
     ("heuristic", ["octile"], "heuristic must be one of"),
-    ("k", float("nan"), "k must be a finite number >= 0"),
+    ("k", float("nan"), "k must be a finite number in [0, 1e+06]"),
     ("k", True, "k must be a number"),
     ("k", "two", "k must be a number"),
     ("epsilon", 0.99, f"epsilon must be in [1, {MAX_EPSILON:g}]"),
@@ -56,8 +57,7 @@ def test_the_defaults_are_declared_once():
     ("epsilon", "tight", "epsilon must be a number"),
 ])
 def test_bad_values_name_the_option(name, value, words):
-    pattern = words.replace("*", r"\*").replace("(", r"\(").replace("[", r"\[")
-    with pytest.raises(ParameterError, match=pattern):
+    with pytest.raises(ParameterError, match=re.escape(words)):
         SearchOptions(**{name: value})
     with pytest.raises(ParameterError):
         SearchOptions.check(name, value)

@@ -4,6 +4,7 @@ cells and over the heading lattice; its errors."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from improved_astar.maps.grid import GridMap
 from improved_astar.maps.readers import load_map
 from improved_astar.maps.scenarios import load_scenarios as scenarios_of
 from improved_astar.search.moves import lattice_moves
+from improved_astar.search.options import MAX_K
 from improved_astar.search.plan import plan
 from tests.reference import (
     K_SWEEP,
@@ -162,6 +164,21 @@ def test_bad_input_gets_a_clear_error(small, kwargs, words):
     start, goal = args.pop("start"), args.pop("goal")
     with pytest.raises(PlanningError, match=words):
         plan(small, start, goal, **args)
+
+
+@pytest.mark.parametrize("mode", ["exact", "paper"])
+def test_a_penalty_scale_that_would_overflow_the_objective_is_refused(small, mode):
+    # k = 1e308 made the exact objective inf: every path tied and the one found turned 990 deg
+    for k in (1e308, 1e7, MAX_K * (1 + 1e-15)):
+        with pytest.raises(PlanningError, match=re.escape("k must be a finite number in "
+                                                          "[0, 1e+06], got")):
+            plan(small, (0, 0), (4, 3), k=k, mode=mode)
+    top = plan(small, (0, 0), (4, 3), k=MAX_K, mode=mode)
+    assert top.found and math.isfinite(top.cost)
+    if mode == "exact":  # still the optimum of the objective, with the length in it
+        ref = lattice_dijkstra(small.free[None], lattice_moves(8), (0, 0), (4, 3), MAX_K)
+        assert top.cost == pytest.approx(ref, rel=1e-12)
+        assert top.cost - top.length == pytest.approx(2 * turn_penalty((1, 1), (1, 0), MAX_K))
 
 
 @pytest.mark.parametrize("method, mode", [("astar", "exact"), ("improved", "exact"),

@@ -5,12 +5,14 @@ reference, and bad input."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+from improved_astar.errors import ParameterError
 from improved_astar.maps.grid import GridMap
 from improved_astar.metrics import curvature_sign_changes
 from improved_astar.search.plan import plan
@@ -277,8 +279,8 @@ def test_smooth_rk4_uses_the_kernel_and_agrees_end_to_end(monkeypatch):
 # -- bad input ----------------------------------------------------------------------------------
 def test_bad_paths():
     grid = _empty(10)
-    with pytest.raises(ValueError, match="at least 2"):
-        smooth_rk4(np.array([[1.0, 1.0]]), grid)
+    with pytest.raises(ValueError, match="no points"):
+        smooth_rk4(np.zeros((0, 2)), grid)
     with pytest.raises(ValueError, match="shape"):
         smooth_rk4(np.zeros((4, 3)), grid)
     with pytest.raises(ValueError, match="NaN"):
@@ -312,6 +314,38 @@ def test_invalid_input_path():
     on_input = np.all(out[:-1] == p0[:-1], axis=1) & np.all(out[1:] == p0[1:], axis=1)
     assert np.all(ok | on_input)
     assert rep.input_valid is not True  # checked lazily: False or None (not needed)
+
+
+def test_a_single_point_passes_through():
+    # plan() returns one cell when start == goal; the smoother must take it as it is
+    grid = _empty(10)
+    r = plan(grid, (3, 4), (3, 4))
+    assert r.path.tolist() == [[3.5, 4.5]]
+    for path in (r.path, np.repeat(r.path, 3, axis=0)):
+        out, rep = smooth_rk4(path, grid)
+        np.testing.assert_array_equal(out, path)
+        assert rep.passthrough == "a single point: nothing to smooth" and rep.valid
+    blocked = GridMap(np.ones((2, 2), bool))
+    assert not smooth_rk4([[0.5, 0.5]], blocked)[1].valid
+
+
+@pytest.mark.parametrize("overrides, words", [
+    ({"spacing": 1e-9}, "spacing 1e-09 would resample the path (3.41421 long, 3 points) into "
+                        "3.41e+09 points, more than the limit of 1,000,000; use spacing >= "
+                        "3.41e-06"),
+    ({"max_iterations": 10**9}, "max_iterations must be an integer in [0, 100000], got "
+                                "1000000000"),
+    ({"alpha": 1e300}, "alpha must be a number in [0, 1000], got 1e+300"),
+    ({"gamma": 1e4}, "gamma must be a number in [0, 1000]"),
+    ({"step": 1e308}, "step must be a number in (0, 1000]"),
+    ({"min_distance": 1e-300}, "min_distance must be a number in [1e-06, 1000)"),
+    ({"beta": 1000.0}, "step * (alpha + 4 beta) = 4000.1 must be <= 2500"),
+    ({"fix_endpoints": "no"}, "fix_endpoints must be True or False"),
+])
+def test_ranges_that_would_exhaust_memory_time_or_floats(overrides, words):
+    path = np.array([[1.5, 1.5], [2.5, 2.5], [4.5, 2.5]])
+    with pytest.raises(ParameterError, match=re.escape(words)):
+        smooth_rk4(path, _empty(10), **overrides)
 
 
 @pytest.mark.parametrize("name, value", [

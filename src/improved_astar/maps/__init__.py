@@ -7,7 +7,7 @@
 
 from ..errors import MapFormatError
 from .grid import GridMap
-from .readers import load_map
+from .readers import MAX_CELLS, load_map
 from .scenarios import Scenario, load_scenarios
 
-__all__ = ["GridMap", "MapFormatError", "Scenario", "load_map", "load_scenarios"]
+__all__ = ["MAX_CELLS", "GridMap", "MapFormatError", "Scenario", "load_map", "load_scenarios"]

@@ -7,8 +7,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import MapFormatError
+from ._files import read_bytes
 
-__all__ = ["Scenario", "load_scenarios"]
+__all__ = ["MAX_SCENARIO_BYTES", "Scenario", "load_scenarios"]
+
+#: The largest ``.scen`` file read (MovingAI's largest are a few MiB).
+MAX_SCENARIO_BYTES = 1 << 26
 
 
 @dataclass(frozen=True)
@@ -26,12 +30,13 @@ class Scenario:
 
 def load_scenarios(path: str | Path) -> list[Scenario]:
     """Read a MovingAI ``.scen`` file, ``version 1`` (tab-separated) or ``version 1.0``
-    (space-separated). Raises :class:`MapFormatError` with the line number on bad lines."""
+    (space-separated). Raises :class:`MapFormatError` with the line number on bad lines (and
+    for a path that is not a regular file, or one larger than :data:`MAX_SCENARIO_BYTES`),
+    ``FileNotFoundError`` when nothing is there."""
     p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(f"scenario file not found: {p}")
+    data = read_bytes(p, MAX_SCENARIO_BYTES, "scenario file")
     try:
-        lines = p.read_text(encoding="utf-8").splitlines()
+        lines = data.decode("utf-8").splitlines()
     except UnicodeDecodeError as exc:
         raise MapFormatError(p, f"not a text scenario file ({exc.reason})") from None
     if not lines or not lines[0].strip().lower().startswith("version"):

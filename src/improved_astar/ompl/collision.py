@@ -207,6 +207,7 @@ class CollisionWorld:
     def from_grid(cls, grid: GridMap, *, border: bool = True) -> CollisionWorld:
         """Obstacle cells of ``grid`` merged into boxes, in world coordinates. With
         ``border=True`` the outside of the map is an obstacle too."""
+        grid.check_unrotated("CollisionWorld.from_grid")  # axis-aligned boxes
         cells = _merge_cells(grid.occupancy)
         ox, oy = grid.origin
         boxes = cells * grid.resolution + np.array([ox, oy, ox, oy])

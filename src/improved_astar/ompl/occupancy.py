@@ -51,6 +51,7 @@ def free_layers(world_or_grid: CollisionWorld | GridMap, footprint: Footprint,
         grid = grid if grid is not None else world.grid
     if grid is None:
         raise ParameterError("a polygon world needs grid= to define the lattice cells")
+    grid.check_unrotated("free_layers")  # cell centres by origin + resolution * index
     exact_cells = world.grid is grid  # the obstacle cells *are* the world's obstacles
     res = grid.resolution
     walled = world.bounds is not None

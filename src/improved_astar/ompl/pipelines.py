@@ -84,6 +84,7 @@ def simplify_path(
     (``perturbPath`` needs ``stepSize``; default: 4 motion-check steps). Unknown names raise
     :class:`~improved_astar.errors.ParameterError` listing the valid ones.
     Returns a :class:`SimplifyReport` with each stage's time and whether it changed the path.
+    A path of fewer than 2 states passes through every stage unchanged.
     """
     names = [stages] if isinstance(stages, str) else [str(s) for s in stages]
     unknown = [n for n in names if n not in STAGES]
@@ -106,6 +107,12 @@ def simplify_path(
                                    **options.get("rk4", {}))
     report = SimplifyReport()
     for name in names:
+        if name != "rk4" and path.getStateCount() < 2:
+            # a single state (plan() with start == goal) is as simple as it gets, and OMPL's
+            # perturbPath crashes the interpreter on it (RK4Smoother passes it through)
+            report.stages.append(StageResult(name, 0.0, False, path.getStateCount(),
+                                             bool(path.check())))
+            continue
         before = path_to_array(path)
         kwargs = dict(options.get(name, {}))
         t0 = time.perf_counter()

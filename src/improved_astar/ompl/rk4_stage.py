@@ -96,6 +96,7 @@ class SpaceInformationChecker:
             grid = world.grid
         self.grid = grid
         if grid is not None:
+            grid.check_unrotated("SpaceInformationChecker")  # world = origin + scale * map
             self.scale = grid.resolution
             self.origin = np.asarray(grid.origin, float)
             self.grid_checker: GridChecker | None = GridChecker(grid)

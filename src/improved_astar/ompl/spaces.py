@@ -42,6 +42,7 @@ def make_space(grid: GridMap, kind: str = "se2") -> ob.StateSpace:
         space = ob.RealVectorStateSpace(2)
     else:
         raise ParameterError(f"kind must be 'se2' or 'r2', got {kind!r}")
+    grid.check_unrotated("make_space")  # RealVectorBounds are axis-aligned
     ox, oy = grid.origin
     bounds = ob.RealVectorBounds(2)
     bounds.setLow(0, ox)

@@ -32,6 +32,7 @@ class GridValidityChecker(ob.StateValidityChecker):
 
     def __init__(self, si: ob.SpaceInformation, grid: GridMap):
         super().__init__(si)
+        grid.check_unrotated("GridValidityChecker")  # cells by (x - origin) / resolution
         # No reference to ``si`` is kept: si owns this checker.
         self._grid = grid
         self._se2 = space_kind(si) == "se2"

@@ -15,7 +15,7 @@ from .costs import angle_cost
 from .landmarks import Landmarks, landmarks_for
 from .lattice import LatticeResult, LatticeSearch
 from .moves import heading_yaws, lattice_moves
-from .options import DEFAULT_K, Diagonal, Heuristic, Method, Mode, SearchOptions
+from .options import DEFAULT_K, MAX_K, Diagonal, Heuristic, Method, Mode, SearchOptions
 from .plan import PlanResult, plan
 
 __all__ = [
@@ -28,6 +28,7 @@ __all__ = [
     "Landmarks",
     "LatticeResult",
     "LatticeSearch",
+    "MAX_K",
     "Method",
     "Mode",
     "ParameterError",

@@ -20,6 +20,7 @@ __all__ = [
     "DEFAULT_K",
     "Diagonal",
     "MAX_EPSILON",
+    "MAX_K",
     "Heuristic",
     "Method",
     "Mode",
@@ -30,6 +31,11 @@ __all__ = [
 
 #: The angle-penalty scale the paper recommends (section 3.1, Table 1).
 DEFAULT_K = 2.0
+#: The largest penalty scale accepted. A 45-degree turn then already costs 250,000 cells of
+#: length, so larger values change nothing but the rounding: the objective (length plus k
+#: times the turn penalties, in float64) keeps the length to a few hundredths of a cell on the
+#: largest map (``maps.MAX_CELLS``) and would, near k = 1e300, overflow to inf.
+MAX_K = 1e6
 #: Exact mode's suboptimality bound by default: optimal.
 DEFAULT_EPSILON = 1.0
 #: The first round's bound of an anytime search by default.
@@ -73,15 +79,16 @@ class Heuristic(Option):
 
 
 def penalty_scale(k: object, name: str = "k") -> float:
-    """The angle-penalty scale as a float: finite and >= 0, else :class:`ParameterError`."""
+    """The angle-penalty scale as a float in ``[0, MAX_K]``, else :class:`ParameterError`
+    naming ``name`` and the range."""
     if isinstance(k, bool):
         raise ParameterError(f"{name} must be a number, got {k!r}")
     try:
         kf = float(k)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a number, got {k!r}") from None
-    if not math.isfinite(kf) or kf < 0:
-        raise ParameterError(f"{name} must be a finite number >= 0, got {k!r}")
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(f"{name} must be a number in [0, {MAX_K:g}], got {k!r}") from None
+    if not (math.isfinite(kf) and 0 <= kf <= MAX_K):
+        raise ParameterError(f"{name} must be a finite number in [0, {MAX_K:g}], got {k!r}")
     return kf
 
 
@@ -108,7 +115,8 @@ class SearchOptions:
     method : Method
         Which search (default ``improved``).
     k : float
-        Penalty scale for ``improved`` (>= 0; default :data:`DEFAULT_K`); ignored otherwise.
+        Penalty scale for ``improved`` (in ``[0, MAX_K]``; default :data:`DEFAULT_K`); ignored
+        otherwise.
     mode : Mode
         For ``improved``: ``exact`` (default) or ``paper``; ignored otherwise.
     diagonal : Diagonal

@@ -90,6 +90,9 @@ from ..maps import GridMap
 from .checkers import GridChecker, PathChecker
 
 __all__ = [
+    "MAX_ITERATIONS",
+    "MAX_PATH_POINTS",
+    "PARAMETER_RANGES",
     "InvalidInput",
     "RK4Params",
     "RK4Report",
@@ -111,6 +114,26 @@ _LAM_FLOOR = 1.0 / 32.0
 # Repair rounds before giving up on blending and reverting every unresolved stretch.
 _MAX_REPAIR_ROUNDS = 40
 
+#: The most iterations one call may run (a thousand times the paper's 100; each costs time
+#: in proportion to the points).
+MAX_ITERATIONS = 100_000
+#: The most points a path may have after resampling (time and memory grow with them).
+MAX_PATH_POINTS = 1_000_000
+#: The valid range of each real parameter of :class:`RK4Params`: ``(low, high, low
+#: included, high included)``. The bounds keep every force and stiffness of eq. 7-9 finite
+#: (gains up to 1e3 with ``d >= min_distance >= 1e-6``); besides, the springs must be stable
+#: at the smallest step: ``step * (alpha + 4 beta) <= 2500``.
+PARAMETER_RANGES: dict[str, tuple[float, float, bool, bool]] = {
+    "alpha": (0.0, 1e3, True, True),
+    "beta": (0.0, 1e3, True, True),
+    "gamma": (0.0, 1e3, True, True),
+    "radius": (0.0, 1e3, False, True),
+    "step": (0.0, 1e3, False, True),
+    "threshold": (0.0, 1e3, True, True),
+    "spacing": (0.0, math.inf, False, True),
+    "min_distance": (1e-6, 1e3, True, False),
+}
+
 
 # -- the parameters ------------------------------------------------------------------------
 @dataclass(frozen=True)
@@ -121,21 +144,26 @@ class RK4Params:
     Attributes
     ----------
     alpha, beta, gamma : float
-        Eq. 7, 8, 9 gains (>= 0; the paper's 0.1, 0.3, 0.6).
+        Eq. 7, 8, 9 gains (in [0, 1e3]; the paper's 0.1, 0.3, 0.6).
     radius : float
-        Detection radius ``r`` of eq. 9 (> 0).
+        Detection radius ``r`` of eq. 9 (in (0, 1e3]).
     step : float
-        RK4 step ``h`` (> 0), reduced where the repulsion is stiff.
+        RK4 step ``h`` (in (0, 1e3]), reduced where the repulsion is stiff; the springs must
+        be stable at its smallest value, ``step * (alpha + 4 beta) <= 2500``.
     max_iterations : int
-        Iteration limit (>= 0).
+        Iteration limit (in [0, :data:`MAX_ITERATIONS`]).
     threshold : float
-        Convergence: stop when the change is below it (>= 0).
+        Convergence: stop when the change is below it (in [0, 1e3]).
     spacing : float
-        Resampling: longer input segments are split (> 0; ``inf``: no resampling).
+        Resampling: longer input segments are split (> 0; ``inf``: no resampling); the
+        resampled path may have at most :data:`MAX_PATH_POINTS` points.
     fix_endpoints : bool
         Keep start and goal in place.
     min_distance : float
-        Floor of ``d`` in eq. 9 (> 0, < ``radius``).
+        Floor of ``d`` in eq. 9 (in [1e-6, ``radius``)).
+
+    The ranges are :data:`PARAMETER_RANGES`; a value outside raises
+    :class:`~improved_astar.errors.ParameterError` naming the parameter and its range.
 
     Examples
     --------
@@ -155,25 +183,30 @@ class RK4Params:
     min_distance: float = 0.05
 
     def __post_init__(self) -> None:
-        for name in ("alpha", "beta", "gamma"):
+        for name, (low, high, low_in, high_in) in PARAMETER_RANGES.items():
             v = getattr(self, name)
-            if not (_is_number(v) and math.isfinite(v) and v >= 0):
-                raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")
-        for name in ("radius", "step", "spacing", "min_distance"):
-            v = getattr(self, name)
-            finite = math.isfinite(v) if _is_number(v) else False
-            if not (_is_number(v) and v > 0 and (finite or name == "spacing")):
-                raise ParameterError(f"{name} must be a finite number > 0, got {v!r}"
-                                     + (" (inf: no resampling)" if name == "spacing" else ""))
+            inside = _is_number(v) and not math.isnan(v) and (
+                (low <= v if low_in else low < v) and (v <= high if high_in else v < high))
+            if not inside:
+                interval = f"{'[' if low_in else '('}{low:g}, {high:g}{']' if high_in else ')'}"
+                hint = " (inf: no resampling)" if name == "spacing" else ""
+                raise ParameterError(f"{name} must be a number in {interval}{hint}, got {v!r}")
         if self.min_distance >= self.radius:
             raise ParameterError(f"min_distance ({self.min_distance}) must be < radius "
                                  f"({self.radius})")
+        stiffest = _RK4_STABLE / _MIN_STEP_FRACTION
+        if self.step * (self.alpha + 4.0 * self.beta) > stiffest:
+            raise ParameterError(
+                f"step * (alpha + 4 beta) = {self.step * (self.alpha + 4.0 * self.beta):g} must "
+                f"be <= {stiffest:g}: the springs would be unstable even at the smallest step")
         mi = self.max_iterations
-        if isinstance(mi, bool) or not isinstance(mi, int | np.integer) or mi < 0:
-            raise ParameterError(f"max_iterations must be an integer >= 0, got {mi!r}")
-        th = self.threshold
-        if not (_is_number(th) and math.isfinite(th) and th >= 0):
-            raise ParameterError(f"threshold must be a finite number >= 0, got {th!r}")
+        if (isinstance(mi, bool) or not isinstance(mi, int | np.integer)
+                or not 0 <= mi <= MAX_ITERATIONS):
+            raise ParameterError(f"max_iterations must be an integer in [0, {MAX_ITERATIONS}], "
+                                 f"got {mi!r}")
+        if not isinstance(self.fix_endpoints, bool | np.bool_):
+            raise ParameterError(f"fix_endpoints must be True or False, got "
+                                 f"{self.fix_endpoints!r}")
 
     def replace(self, **changes) -> RK4Params:
         """A copy with ``changes`` (validated); an unknown name raises ``TypeError``, as an
@@ -297,11 +330,22 @@ def resample_path(path: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndar
 
     Returns ``(points (M, 2), source (M,))`` where ``source[i]`` is the (fractional) index
     along the input: vertex ``j`` of the input is ``source == j``. Input vertices are kept.
+    ``M`` may be at most :data:`MAX_PATH_POINTS` (else :class:`ParameterError`, before
+    anything is allocated).
     """
     p = np.asarray(path, float)
     seg = np.diff(p, axis=0)
     length = np.hypot(seg[:, 0], seg[:, 1])
-    pieces = np.maximum(np.ceil(length / spacing - 1e-9), 1).astype(np.intp)
+    pieces = np.maximum(np.ceil(length / spacing - 1e-9), 1)  # float: a tiny spacing overflows
+    points = float(pieces.sum()) + 1
+    if not points <= MAX_PATH_POINTS:
+        total = float(length.sum())
+        raise ParameterError(
+            f"spacing {spacing:g} would resample the path ({total:.6g} long, {len(p)} points) "
+            f"into {points:.3g} points, more than the limit of {MAX_PATH_POINTS:,}; use "
+            f"spacing >= {total / (MAX_PATH_POINTS - len(p)):.3g}" if len(p) < MAX_PATH_POINTS
+            else f"the path has {len(p):,} points, more than the limit of {MAX_PATH_POINTS:,}")
+    pieces = pieces.astype(np.intp)
     seg_id = np.repeat(np.arange(len(seg)), pieces)
     first = np.cumsum(pieces) - pieces
     t = (np.arange(len(seg_id)) - first[seg_id]) / pieces[seg_id]
@@ -329,8 +373,9 @@ def smooth_rk4(
     path
         ``(N, 2)`` points, map coordinates (cells) when ``grid_or_checker`` is a grid.
         Consecutive duplicate points are dropped first. Fewer than 3 distinct points (a
-        single segment) are returned unchanged (``report.passthrough`` says so); fewer than
-        2 points, NaN or infinite values raise :class:`~improved_astar.errors.ParameterError`.
+        single point, as ``plan`` returns for start == goal, or a single segment) are
+        returned unchanged (``report.passthrough`` says so); no point at all, NaN or
+        infinite values raise :class:`~improved_astar.errors.ParameterError`.
     grid_or_checker
         A :class:`GridMap` (point robot, exact checks; ``margin`` applies) or any
         :class:`~improved_astar.smoothing.checkers.PathChecker` (the OMPL stage's checker for
@@ -375,10 +420,11 @@ def smooth_rk4(
     keep[1:] = np.any(np.diff(raw, axis=0) != 0, axis=1)
     distinct = raw[keep]
     if len(distinct) < 3:
-        report.passthrough = "fewer than 3 distinct points: a single segment is already smooth"
+        report.passthrough = ("a single point: nothing to smooth" if len(distinct) == 1 else
+                              "fewer than 3 distinct points: a single segment is already smooth")
         report.points = len(raw)
-        report.valid = bool(world.segments_valid(raw, np.zeros(len(raw)),
-                                                 np.arange(len(raw) - 1)).all())
+        report.valid = bool(world.points_valid(distinct).all() and world.segments_valid(
+            raw, np.zeros(len(raw)), np.arange(len(raw) - 1)).all())
         report.time_s = time.perf_counter() - t0
         return raw.copy(), report
 
@@ -571,8 +617,8 @@ def _check_path(path) -> np.ndarray:
     p = np.array(path, dtype=float, copy=True)
     if p.ndim != 2 or p.shape[1] != 2:
         raise ParameterError(f"path must have shape (N, 2), got {p.shape}")
-    if len(p) < 2:
-        raise ParameterError(f"path needs at least 2 points (start and goal), got {len(p)}")
+    if len(p) < 1:
+        raise ParameterError("path has no points")
     if not np.all(np.isfinite(p)):
         raise ParameterError("path contains NaN or infinite coordinates")
     return p
