@@ -16,13 +16,14 @@ goal on an empty grid; both are consistent, so the result is optimal.
 where it stopped; a search run in chunks expands exactly what one run does), takes several
 starts and goals, per-heading validity layers (for a robot footprint), and returns the best
 partial path when the goal is not reached. A state takes 9 bytes: its cost and one byte of
-status and parent heading.
+status and parent heading, in memory only where the search goes (:func:`_touched_zeros`).
 """
 
 from __future__ import annotations
 
 import functools
 import math
+import mmap
 from dataclasses import dataclass
 
 import numpy as np
@@ -113,12 +114,17 @@ def _turn_lower_bounds(moves: np.ndarray, turn: np.ndarray) -> np.ndarray:
     return lb
 
 
-def _aligned_empty(n: int, align: int = 64) -> np.ndarray:
-    """Uninitialised float64 ``(n,)`` starting on an ``align``-byte boundary (a cell's 8
-    lattice costs then fill exactly one cache line)."""
-    buf = np.empty(n + align // 8, np.float64)
-    skip = (-buf.ctypes.data % align) // 8
-    return buf[skip:skip + n]
+def _touched_zeros(n: int, dtype) -> np.ndarray:
+    """Zeros ``(n,)`` of ``dtype`` whose memory is only taken where they are written.
+
+    An anonymous memory map: the OS maps its 4 KB pages on first touch, so a search's arrays
+    cost what it reaches (numpy advises its own large arrays into 2 MB huge pages, of which a
+    search's scattered states touch nearly all: 60 MB for a weighted search on 1000² that
+    reaches 2,000 states, 4 MB this way; the same speed). Page-aligned, so a cell's 8 lattice
+    costs fill exactly one cache line."""
+    dtype = np.dtype(dtype)
+    buf = mmap.mmap(-1, max(n * dtype.itemsize, 1))
+    return np.frombuffer(buf, dtype, count=n)
 
 
 _STATUS = {K.RUNNING: "running", K.FOUND: "found", K.FAILED: "failed"}
@@ -248,12 +254,12 @@ class LatticeSearch:
 
         n_cells = self._free_any.shape[0]
         self._n_states = n_states = n_cells * m
-        # np.zeros maps lazily-zeroed pages: only the states the search touches cost anything
-        self._entry_blocked = np.zeros(n_states, np.uint8)
-        self._rot_blocked = np.zeros(n_states, np.uint8)
+        # (the arrays per state and the backward costs: memory only where the search goes)
+        self._entry_blocked = _touched_zeros(n_states, np.uint8)
+        self._rot_blocked = _touched_zeros(n_states, np.uint8)
         self._requests = np.zeros((_REQUESTS, 2), np.int64)
         self._bstate = np.zeros(n_cells, np.uint8)
-        self._bg = np.empty(n_cells, np.float64)
+        self._bg = _touched_zeros(n_cells, np.float64)
         self._bheap = kheap.new_heap()
         self._backward_counts = np.zeros(2, np.int64)  # heap size, expansions (kept by restart)
         self._world: K.World | None = None  # made by the first add_start (the backward target)
@@ -266,8 +272,8 @@ class LatticeSearch:
         counters = np.zeros(K.N_COUNTERS, np.int64)
         counters[K.GOAL_STATE] = counters[K.BEST_STATE] = -1
         counters[K.BACKWARD_HEAP_SIZE], counters[K.BACKWARD_EXPANSIONS] = self._backward_counts
-        self._state = K.State(st=np.zeros(self._n_states, np.uint8),
-                              g=_aligned_empty(self._n_states),
+        self._state = K.State(st=_touched_zeros(self._n_states, np.uint8),
+                              g=_touched_zeros(self._n_states, np.float64),
                               vdone=np.zeros(n_cells, np.uint8), bstate=self._bstate,
                               bg=self._bg, counters=counters, f_last=np.array([-np.inf]),
                               best_dist=np.array([np.inf]))
