@@ -221,9 +221,11 @@ class LatticeSearch:
         padded = np.pad(coded, ((0, 0), (PAD, PAD), (PAD, PAD)))  # the border: blocked (0)
         self._wp = wp = padded.shape[2]
         self._layers = np.ascontiguousarray(padded.reshape(len(padded), -1))
-        self._free_any = np.where((self._layers == K.FREE).any(axis=0), K.FREE,
-                                  np.where((self._layers == K.BLOCKED).all(axis=0), K.BLOCKED,
-                                           K.UNKNOWN)).astype(np.uint8)
+        # free in some layer: FREE; blocked in all: BLOCKED; else UNKNOWN (one byte a cell,
+        # no int64 temporaries: on a large map those were most of the setup's memory)
+        self._free_any = np.full(self._layers.shape[1], K.UNKNOWN, np.uint8)
+        self._free_any[(self._layers == K.BLOCKED).all(axis=0)] = K.BLOCKED
+        self._free_any[(self._layers == K.FREE).any(axis=0)] = K.FREE
         if self._lazy:  # unknown layers cannot be told apart: treat them as per heading
             self._per_heading = len(self._layers) == m and m > 1
         else:
