@@ -138,7 +138,7 @@ def test_rectangle_too_wide_for_the_gap_gets_no_path():
     si = make_space_information(grid, lambda si: FCLValidityChecker(si, world, fp))
     planner = ImprovedAStar(si)
     ss = _setup(si, planner, make_state(si, 3.5, 4.5), make_state(si, 16.5, 15.5))
-    status = ss.solve(10.0)
+    status = ss.solve(3.0)  # (it refines until the termination condition: no path exists)
     assert status in (S.APPROXIMATE_SOLUTION, S.INFEASIBLE)
     assert not ss.haveExactSolutionPath()
     if status == S.APPROXIMATE_SOLUTION:  # the approximate path is valid too
