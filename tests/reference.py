@@ -31,6 +31,22 @@ def random_free_pair(rng, grid: GridMap):
     return tuple(int(v) for v in free[a][::-1]), tuple(int(v) for v in free[b][::-1])
 
 
+def lattice_problems(rng, count: int, size_range, density: float, k: float = 2.0):
+    """Random maps with a free start and goal and their lattice optimum J (the plain lattice
+    Dijkstra below, 8 headings): ``(grid, start, goal, optimum)`` until ``count`` reachable
+    ones (unreachable ones come too, with optimum inf)."""
+    moves = [(1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1)]
+    found = 0
+    while found < count:
+        grid = random_grid(rng, size_range=size_range, density=density)
+        pair = random_free_pair(rng, grid)
+        if pair is None:
+            continue
+        optimum = lattice_dijkstra(grid.free[None], moves, *pair, k)
+        found += math.isfinite(optimum)
+        yield grid, *pair, optimum
+
+
 # -- independent references ------------------------------------------------------------------
 def step_allowed(occ, x, y, dx, dy, corner_cutting=False) -> bool:
     h, w = occ.shape

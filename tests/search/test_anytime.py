@@ -11,9 +11,8 @@ import pytest
 from improved_astar.errors import InvalidStart, ParameterError
 from improved_astar.maps.grid import GridMap
 from improved_astar.search.anytime import epsilon_schedule, plan_anytime
-from improved_astar.search.moves import lattice_moves
 from improved_astar.search.plan import plan
-from tests.reference import assert_valid_grid_path, lattice_dijkstra, random_free_pair, random_grid
+from tests.reference import assert_valid_grid_path, lattice_problems
 
 
 def test_the_schedule_halves_the_excess_down_to_one():
@@ -25,20 +24,11 @@ def test_the_schedule_halves_the_excess_down_to_one():
 
 
 def test_every_round_is_within_its_bound_and_the_last_is_optimal():
-    rng = np.random.default_rng(77)
-    moves = lattice_moves(8).tolist()
-    maps, improved = 0, 0
-    while maps < 60:
-        grid = random_grid(rng, size_range=(8, 17), density=0.2)
-        pair = random_free_pair(rng, grid)
-        if pair is None:
-            continue
-        s, g = pair
-        ref = lattice_dijkstra(grid.free[None], moves, s, g, 2.0)
+    improved = 0
+    for grid, s, g, ref in lattice_problems(np.random.default_rng(77), 60, (8, 17), 0.2):
         if not math.isfinite(ref):
             assert list(plan_anytime(grid, s, g)) == []
             continue
-        maps += 1
         rounds = list(plan_anytime(grid, s, g, epsilon=3.0))
         assert [r.bound for r in rounds] == epsilon_schedule(3.0)
         for r in rounds:

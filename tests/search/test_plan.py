@@ -21,6 +21,7 @@ from tests.reference import (
     assert_valid_grid_path,
     dijkstra_cells,
     lattice_dijkstra,
+    lattice_problems,
     random_free_pair,
     random_grid,
     turn_penalty,
@@ -204,20 +205,11 @@ def test_unreachable_goal_and_degenerate_maps(method, mode):
 def test_exact_mode_with_epsilon_stays_within_the_bound_on_random_maps():
     """Weighted A*: J within epsilon of the lattice Dijkstra optimum, the reported cost the
     objective of the returned path, never more expansions in total than A* does."""
-    rng = np.random.default_rng(1515)
-    moves = lattice_moves(8).tolist()
-    maps, above_optimum = 0, 0
+    above_optimum = 0
     expansions = {1.0: 0, 1.5: 0, 3.0: 0}
-    while maps < 150:
-        grid = random_grid(rng, size_range=(6, 17), density=0.2)
-        pair = random_free_pair(rng, grid)
-        if pair is None:
-            continue
-        s, g = pair
-        ref = lattice_dijkstra(grid.free[None], moves, s, g, 2.0)
+    for grid, s, g, ref in lattice_problems(np.random.default_rng(1515), 150, (6, 17), 0.2):
         if not math.isfinite(ref):
             continue
-        maps += 1
         for epsilon in (1.0, 1.2, 1.5, 3.0):
             r = plan(grid, s, g, epsilon=epsilon)
             assert r.found
