@@ -120,11 +120,19 @@ def _touched_zeros(n: int, dtype) -> np.ndarray:
     An anonymous memory map: the OS maps its 4 KB pages on first touch, so a search's arrays
     cost what it reaches (numpy advises its own large arrays into 2 MB huge pages, of which a
     search's scattered states touch nearly all: 60 MB for a weighted search on 1000² that
-    reaches 2,000 states, 4 MB this way; the same speed). Page-aligned, so a cell's 8 lattice
-    costs fill exactly one cache line."""
+    reaches 2,000 states, 4 MB this way; the same speed). Arrays under 4 MB come from numpy
+    (a map's system calls would cost more than they save). Aligned to 64 bytes, so a cell's 8
+    lattice costs fill exactly one cache line."""
     dtype = np.dtype(dtype)
-    buf = mmap.mmap(-1, max(n * dtype.itemsize, 1))
-    return np.frombuffer(buf, dtype, count=n)
+    nbytes = n * dtype.itemsize
+    if nbytes < _MAPPED_BYTES:  # small: numpy's own (a map's system calls would cost more)
+        buf = np.zeros(nbytes + 64, np.uint8)
+        skip = -buf.ctypes.data % 64
+        return buf[skip:skip + nbytes].view(dtype)
+    return np.frombuffer(mmap.mmap(-1, nbytes), dtype, count=n)
+
+
+_MAPPED_BYTES = 1 << 22  # numpy advises huge pages from 4 MB on
 
 
 _STATUS = {K.RUNNING: "running", K.FOUND: "found", K.FAILED: "failed"}
@@ -456,8 +464,8 @@ class LatticeSearch:
             args = (budget, self._world, self._moves, self._state, self._heap, self._bheap,
                     self._stack)
             status, self._heap, self._bheap, self._stack = self._kernel(*args)
-            if self._kernel is K.lattice_run:  # compiled now: skip numba's typing from here on
-                self._kernel = resolved(K.lattice_run, args)
+            if status == K.NEED and self._kernel is K.lattice_run:
+                self._kernel = resolved(K.lattice_run)  # round trips follow: call it directly
             if status != K.NEED:
                 break
             self._answer()
