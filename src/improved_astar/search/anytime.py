@@ -8,6 +8,12 @@ search that gives the heuristic, and with a lazy lattice the validity found out)
 the forward search afresh. A round's path has J at most epsilon times the optimum, so the
 best path so far is within the bound of the last round finished.
 
+Rounds with a bound of :data:`EXACT_DISTANCES_BELOW` or more use the octile distance in the
+heuristic, not the exact obstacle-aware one: a strongly weighted search runs straight at the
+goal, and the backward search for exact distances would cost more than the whole round (on
+the 1000² random map, bound 3: 7 ms against 95 ms, and a better path; bound 1.25: 149 ms
+with exact distances against 442 ms without).
+
 The schedule halves the excess: ``1 + (epsilon - 1) / 2`` after each round, 1 once that is
 below :data:`LAST_STEP` (3, 2, 1.5, 1.25, 1.125, 1 from 3).
 """
@@ -24,10 +30,13 @@ from ..maps import GridMap
 from .options import DEFAULT_ANYTIME_EPSILON, DEFAULT_K, Diagonal, Method, Mode, SearchOptions
 from .plan import PlanResult, check_problem, exact_result, exact_search
 
-__all__ = ["AnytimeSolution", "LAST_STEP", "epsilon_schedule", "plan_anytime"]
+__all__ = ["EXACT_DISTANCES_BELOW", "LAST_STEP", "AnytimeSolution", "epsilon_schedule",
+           "plan_anytime"]
 
 #: Below this bound the next round is the optimal one.
 LAST_STEP = 1.1
+#: Rounds with a smaller bound use the exact distances in the heuristic.
+EXACT_DISTANCES_BELOW = 1.5
 _CHUNK = 20_000  # expansions between looks at the clock
 
 
@@ -112,10 +121,11 @@ def plan_anytime(grid: GridMap, start: tuple[int, int], goal: tuple[int, int], *
     search = None
     best: PlanResult | None = None
     for eps in epsilon_schedule(opts.epsilon):
+        exact = eps < EXACT_DISTANCES_BELOW
         if search is None:
-            search = exact_search(grid, s, g, opts)
+            search = exact_search(grid, s, g, opts, exact_distances=exact)
         else:
-            search.restart(eps)
+            search.restart(eps, exact_distances=exact)
             search.add_start(*s)
         round_t0 = time.perf_counter()
         status = "running"

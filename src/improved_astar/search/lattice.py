@@ -430,13 +430,22 @@ class LatticeSearch:
         ``heading + 1`` (either way) out of the lattice. Takes effect at :meth:`restart`."""
         self._rot_blocked[self._state_id(x, y, heading)] = 1
 
-    def restart(self, epsilon: float | None = None) -> None:
+    def restart(self, epsilon: float | None = None,
+                exact_distances: bool | None = None) -> None:
         """Search again from nothing expanded, over everything learned: the validity found
         out, the motions removed and the backward distances are kept (they stay lower bounds
-        when motions are removed), with a new suboptimality bound if ``epsilon`` is given
-        (an anytime search's next round). Add the starts again before :meth:`run`."""
+        when motions are removed), with a new suboptimality bound and heuristic if
+        ``epsilon`` or ``exact_distances`` is given (an anytime search's next round). Add the
+        starts again before :meth:`run`."""
         if epsilon is not None:
             self.epsilon = suboptimality_bound(epsilon)
+        switch = exact_distances is not None and bool(exact_distances) != self._exact_distances
+        if switch:
+            self._exact_distances = bool(exact_distances)
+            if self._world is not None:
+                self._world = self._world._replace(exact_distances=self._exact_distances)
+                if self._exact_distances and not self._bstate.any():
+                    self._seed_backward()  # (its first use)
         counters = self._state.counters
         self._backward_counts[:] = (counters[K.BACKWARD_HEAP_SIZE],
                                     counters[K.BACKWARD_EXPANSIONS])

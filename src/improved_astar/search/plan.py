@@ -125,10 +125,11 @@ def check_problem(grid: GridMap, start, goal) -> tuple[tuple[int, int], tuple[in
 
 
 def exact_search(grid: GridMap, start: tuple[int, int], goal: tuple[int, int],
-                 opts: SearchOptions) -> LatticeSearch:
+                 opts: SearchOptions, exact_distances: bool = True) -> LatticeSearch:
     """Exact mode's search on ``grid`` (cells checked), its start added."""
     search = LatticeSearch(grid.free[None], [goal], headings=8, k=opts.k,
-                           diagonal=opts.diagonal, epsilon=opts.epsilon)
+                           diagonal=opts.diagonal, epsilon=opts.epsilon,
+                           exact_distances=exact_distances)
     search.add_start(*start)
     return search
 
