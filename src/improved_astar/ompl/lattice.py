@@ -175,13 +175,6 @@ class LatticeValidity:
             self.lazy = True
 
     # -- states --
-    def pose_valid(self, x: float, y: float, yaw: float) -> bool:
-        """``si.satisfiesBounds`` and ``si.isValid`` of one pose."""
-        state = self._state
-        set_state(state, x, y, yaw, se2=self.lattice.se2)
-        self.state_checks += 1
-        return bool(self.si.satisfiesBounds(state) and self.si.isValid(state))
-
     def states(self, layers: np.ndarray, cells: np.ndarray) -> list[bool]:
         """``K`` booleans: is the state of heading ``layers[i]`` at cell ``cells[i]`` valid.
         (Cell centres lie inside the bounds by construction: only ``si.isValid`` is asked.)"""

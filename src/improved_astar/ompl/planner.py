@@ -140,6 +140,8 @@ class _Level:
         probe = si.allocState()
         if anchors:
             threshold = goal.getThreshold()
+            # cells around an anchor whose centre (with its yaw) may satisfy the goal
+            r = int(math.ceil(threshold / lat.resolution)) + 1 if threshold > 1e-9 else 0
             for a in anchors:
                 if not (si.satisfiesBounds(a) and si.isValid(a)):
                     continue
@@ -148,9 +150,7 @@ class _Level:
                 if cell is not None and cell not in seen:
                     out.append(_Goal(cell, pose, None))
                     seen.add(cell)
-                # cells whose centre (with the anchor's yaw) already satisfies the goal
-                r = int(math.ceil(threshold / lat.resolution)) + 1 if threshold > 1e-9 else 0
-                ax, ay = lat.cell_of(pose[0], pose[1]) or (-10**9, -10**9)
+                ax, ay = cell or (-10**9, -10**9)
                 for yy in range(max(0, ay - r), min(lat.height, ay + r + 1)):
                     for xx in range(max(0, ax - r), min(lat.width, ax + r + 1)):
                         if (xx, yy) in seen:
@@ -414,13 +414,13 @@ class ImprovedAStar(ob.Planner):
     def _problem(self, si, pdef):
         """The starts (valid ones, from the planner input states) and what identifies the
         problem: a change of any of it starts over."""
+        se2 = space_kind(si) == "se2"
         pis = self.getPlannerInputStates()
         pis.restart()
         starts = []
         while (st := pis.nextStart()) is not None:
-            starts.append(_pose_of(st, space_kind(si) == "se2"))
+            starts.append(_pose_of(st, se2))
         goal = pdef.getGoal()
-        se2 = space_kind(si) == "se2"
         goal_key = None
         if isinstance(goal, ob.GoalStates):
             goal_key = tuple(_pose_of(goal.getState(i), se2)

@@ -274,6 +274,7 @@ class LatticeSearch:
         self._backward_counts = np.zeros(2, np.int64)  # heap size, expansions (kept by restart)
         self._world: K.World | None = None  # made by the first add_start (the backward target)
         self._kernel = K.lattice_run  # its compiled entry point after the first run
+        self._removed = False  # some motion was removed (the kernel reads them from restart)
         self._fresh_forward()
 
     def _fresh_forward(self) -> None:
@@ -424,11 +425,13 @@ class LatticeSearch:
         """Take the translation *into* state (cell ``(x, y)``, ``heading``) out of the lattice
         (the move of that heading from the cell behind it). Takes effect at :meth:`restart`."""
         self._entry_blocked[self._state_id(x, y, heading)] = 1
+        self._removed = True
 
     def remove_rotation(self, x: int, y: int, heading: int) -> None:
         """Take the rotation in place at cell ``(x, y)`` between ``heading`` and
         ``heading + 1`` (either way) out of the lattice. Takes effect at :meth:`restart`."""
         self._rot_blocked[self._state_id(x, y, heading)] = 1
+        self._removed = True
 
     def restart(self, epsilon: float | None = None,
                 exact_distances: bool | None = None) -> None:
@@ -439,20 +442,18 @@ class LatticeSearch:
         starts again before :meth:`run`."""
         if epsilon is not None:
             self.epsilon = suboptimality_bound(epsilon)
-        switch = exact_distances is not None and bool(exact_distances) != self._exact_distances
-        if switch:
+        if exact_distances is not None:
             self._exact_distances = bool(exact_distances)
-            if self._world is not None:
-                self._world = self._world._replace(exact_distances=self._exact_distances)
-                if self._exact_distances and not self._bstate.any():
-                    self._seed_backward()  # (its first use)
         counters = self._state.counters
+        if self._world is not None:
+            self._world = self._world._replace(removals=self._removed, weight=self.epsilon,
+                                               exact_distances=self._exact_distances)
+            never_seeded = (counters[K.BACKWARD_HEAP_SIZE] == 0
+                            and counters[K.BACKWARD_EXPANSIONS] == 0)
+            if self._exact_distances and never_seeded:
+                self._seed_backward()  # its first use (a goal not free seeds nothing, again)
         self._backward_counts[:] = (counters[K.BACKWARD_HEAP_SIZE],
                                     counters[K.BACKWARD_EXPANSIONS])
-        if self._world is not None:
-            removals = bool(self._entry_blocked.any() or self._rot_blocked.any())
-            self._world = self._world._replace(removals=self._world.removals or removals,
-                                               weight=self.epsilon)
         self._expansions_before = self.total_expansions
         self._fresh_forward()
 
