@@ -8,7 +8,9 @@ these kernels in plain Python APIs and own validation; the kernels trust their i
 * :mod:`.heap`: the binary heaps of the open lists;
 * :mod:`.astar` (basic A*, jump point search), :mod:`.paper` (eq. 3-5 literally),
   :mod:`.thetastar`, :mod:`.dijkstra` (landmark distance fields), :mod:`.lattice` (the
-  heading lattice and its backward distance search);
+  heading lattice and its backward distance search; its layout in :mod:`.lattice_layout`,
+  its lazy validity protocol in :mod:`.lattice_lazy`);
+* :mod:`.dispatch`: calling a compiled kernel without numba's per-call typing;
 * :mod:`.rk4`: the RK4 smoother's integration loop on a grid.
 
 What was measured and kept or dropped is in ``docs/PERFORMANCE.md``.

@@ -11,7 +11,7 @@ list as the id ``n_states + cell`` and is expanded with the turn row M (no turn 
 
 Validity may be *lazy*: a layer or ``free_any`` entry is FREE (1), BLOCKED (0) or UNKNOWN
 (2). A lazy search pushes successors whose entries are not known to be blocked and checks a
-state when it pops it (Lazy A*; :func:`_verify`): the entries it needs and does not know are
+state when it pops it (Lazy A*; :func:`verify`): the entries it needs and does not know are
 written to ``requests`` and the run returns NEED with the state put back, unexpanded, as the
 next pop; the caller finds them out (through OMPL's validity checker) and runs again. A
 state found blocked is dropped; one whose parent cannot rotate to it gets the next best
@@ -21,7 +21,10 @@ same way. The optimal cost is the same as with every entry known in advance.
 ``rot_blocked[c * M + h]`` (the rotation between headings h and h + 1 at cell c) remove the
 motions the caller found invalid.
 
-The arguments come in three named tuples, built by :mod:`improved_astar.search.lattice`:
+Three modules: this one (the search, the backward distance search, the heuristic),
+:mod:`.lattice_layout` (the codes, counters and named tuples) and :mod:`.lattice_lazy` (what a
+lazy search asks for and how it checks a popped state). The arguments come in three named
+tuples, built by :mod:`improved_astar.search.lattice`:
 :class:`Moves` (the lattice's geometry and costs), :class:`World` (validity layers, goals and
 the backward search's target) and :class:`State` (every array the search mutates in place).
 The open list, the backward open list and the fast stack grow, so they travel separately and
@@ -30,139 +33,49 @@ come back from every call.
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 from numba import njit
 
 from .grid import CLOSED, F_EPS, INF, OPEN, UNSEEN, octile
 from .heap import pop, push
+from .lattice_layout import (
+    BACKWARD_EXPANSIONS,
+    BACKWARD_HEAP_SIZE,
+    BAD_STATE,
+    BAD_TURN,
+    BEST_STATE,
+    BLOCKED,
+    EXPANSIONS,
+    FAILED,
+    FOUND,
+    FREE,
+    FROM_START,
+    GOAL_STATE,
+    HEAP_SIZE,
+    IS_START,
+    KNOWN,
+    N_COUNTERS,
+    N_REQUESTS,
+    NEED,
+    OUT_OF_BUDGET,
+    RUNNING,
+    STACK_SIZE,
+    UNKNOWN,
+    Moves,
+    State,
+    World,
+    arc,
+)
+from .lattice_lazy import ask_ahead, backward_needs, reparent, verify
 
-# lattice run status
-RUNNING, FOUND, FAILED, NEED = 0, 1, 2, 3
-# backward distance status (or NEED)
-KNOWN, OUT_OF_BUDGET = 0, 1
-# what a lazy search finds of a popped state (or NEED)
-VALID, BAD_STATE, BAD_TURN = 0, 4, 5
-# layer and free_any entries
-BLOCKED, FREE, UNKNOWN = 0, 1, 2
-# parent codes (see the module docstring)
-FROM_START = 62
-IS_START = 63
-# State.counters, by name
-HEAP_SIZE = 0  # entries of the open list
-BACKWARD_HEAP_SIZE = 1  # entries of the backward search's open list
-EXPANSIONS = 2  # lattice states closed
-BACKWARD_EXPANSIONS = 3  # cells closed by the backward search
-GOAL_STATE = 4  # the goal state reached (-1: none yet)
-BEST_STATE = 5  # the closed state nearest the goal (octile), for approximate solutions
-STACK_SIZE = 6  # entries of the fast stack
-N_REQUESTS = 7  # entries of World.requests the last NEED asks for
-N_COUNTERS = 8
-
-
-class Moves(NamedTuple):
-    """The lattice's moves: ``offs`` (M,) flat offsets; ``dx``, ``dy`` (M,); ``length`` (M,);
-    ``sweep`` (M, 2) flat offsets of the cells a move crosses besides its ends, ``sweep_n``
-    (M,) how many; ``turn`` (M + 1, M) turn cost of heading a -> move j (row M: no heading);
-    ``turn_lb`` (M + 1, 2M) the turn lower bound per sector; ``dominance`` (M + 1, M + 1)
-    (:func:`dominance`); ``shift`` = log2(M)."""
-
-    offs: np.ndarray
-    dx: np.ndarray
-    dy: np.ndarray
-    length: np.ndarray
-    sweep: np.ndarray
-    sweep_n: np.ndarray
-    turn: np.ndarray
-    turn_lb: np.ndarray
-    dominance: np.ndarray
-    shift: int
-
-
-class World(NamedTuple):
-    """``layers`` (L, n) uint8 validity (L = 1, or M per-heading layers when
-    ``per_heading``); ``free_any`` (n,) free in some layer; ``wp`` the padded row width;
-    ``goal_mask`` (n,); ``goal_x``, ``goal_y`` the first goal (padded coordinates);
-    ``use_turn_lb``: add the turn lower bound (single goal only); ``target_x``, ``target_y``:
-    where the backward search aims (the first start); ``lazy``: some entries may be UNKNOWN;
-    ``weight``: the heuristic's factor (1: A*; epsilon > 1: weighted A*, J at most epsilon
-    times the optimum); ``removals``: ``entry_blocked`` and ``rot_blocked`` may hold removed
-    motions (a lazy
-    search makes its own; without either, the search does not read them);
-    ``exact_distances``: the heuristic's distance part is the backward search's exact
-    obstacle-aware distance, else the distance to ``goal_box`` (4,), the padded
-    ``(x0, y0, x1, y1)`` bounding box of the goal cells (no validity needed);
-    ``entry_blocked`` (n * M,) and ``rot_blocked`` (n * M,) uint8, the removed motions;
-    ``requests`` (K, 2) int64, rows ``(layer, cell)`` (layer -1: ``free_any``)."""
-
-    layers: np.ndarray
-    free_any: np.ndarray
-    wp: int
-    per_heading: bool
-    goal_mask: np.ndarray
-    goal_x: int
-    goal_y: int
-    use_turn_lb: bool
-    target_x: int
-    target_y: int
-    lazy: bool
-    weight: float
-    removals: bool
-    exact_distances: bool
-    goal_box: np.ndarray
-    entry_blocked: np.ndarray
-    rot_blocked: np.ndarray
-    requests: np.ndarray
-
-
-class State(NamedTuple):
-    """The search's mutable arrays: ``st`` (n * M,) status and parent byte; ``g`` (n * M,)
-    costs; ``vdone`` (n,) set when the start without heading at a cell is expanded;
-    ``bstate``, ``bg`` (n,) the backward search's status and distances; ``counters``
-    (:data:`N_COUNTERS`,) int64 by the names above; ``f_last`` (1,) the f last popped;
-    ``best_dist`` (1,) octile distance from the best state's cell to the goal."""
-
-    st: np.ndarray
-    g: np.ndarray
-    vdone: np.ndarray
-    bstate: np.ndarray
-    bg: np.ndarray
-    counters: np.ndarray
-    f_last: np.ndarray
-    best_dist: np.ndarray
-
-
-@njit(cache=True, inline="always")
-def _ask(world, counters, layer, cell):
-    """Request entry ``(layer, cell)`` (layer -1: ``free_any``), while the buffer has room."""
-    n = counters[N_REQUESTS]
-    if n < world.requests.shape[0]:
-        world.requests[n, 0] = layer
-        world.requests[n, 1] = cell
-        counters[N_REQUESTS] = n + 1
-
-
-@njit(cache=True, inline="always")
-def _free_any(world, u):
-    """``free_any[u]`` from what the layers say (FREE as soon as one layer is, BLOCKED when all
-    are), recorded once decided; UNKNOWN otherwise."""
-    known = world.free_any[u]
-    if known != UNKNOWN:
-        return known
-    layers = world.layers
-    unknown = False
-    for layer in range(layers.shape[0]):
-        v = layers[layer, u]
-        if v == FREE:
-            world.free_any[u] = FREE
-            return FREE
-        if v == UNKNOWN:
-            unknown = True
-    if unknown:
-        return UNKNOWN
-    world.free_any[u] = BLOCKED
-    return BLOCKED
+# what the search layer (improved_astar.search.lattice) reads from here, the layout included
+__all__ = [
+    "BACKWARD_EXPANSIONS", "BACKWARD_HEAP_SIZE", "BEST_STATE", "BLOCKED", "EXPANSIONS",
+    "FAILED", "FOUND", "FREE", "GOAL_STATE", "HEAP_SIZE", "IS_START", "N_COUNTERS",
+    "N_REQUESTS", "NEED", "OPEN", "RUNNING", "UNKNOWN", "UNSEEN", "Moves", "State", "World",
+    "backward_distance", "dominance", "lattice_closed", "lattice_parent", "lattice_run",
+    "lattice_trace", "turn_lower_bound",
+]
 
 
 @njit(cache=True, inline="always")
@@ -175,94 +88,6 @@ def _distance_to_box(box, x, y, m_count):
     if m_count == 8:
         return octile(dx, dy)
     return np.sqrt(float(dx * dx + dy * dy))
-
-
-@njit(cache=True, inline="always")
-def _arc(a, j, m_count):
-    """The rotation in place from heading a to j along the shorter arc (a reversal turns
-    counter-clockwise): ``(steps, +1 or -1)``."""
-    steps = (j - a) % m_count
-    if 2 * steps > m_count:
-        return m_count - steps, -1
-    return steps, 1
-
-
-@njit(cache=True)
-def _backward_needs(v, world, moves, state):
-    """Request the unknown ``free_any`` entries the backward expansion of cell v reads;
-    returns whether it asked for any."""
-    offs, sweep, sweep_n = moves.offs, moves.sweep, moves.sweep_n
-    counters = state.counters
-    asked = False
-    for m in range(offs.shape[0]):
-        u = v - offs[m]
-        if state.bstate[u] == CLOSED:
-            continue
-        known = _free_any(world, u)
-        if known == UNKNOWN:
-            _ask(world, counters, -1, u)
-            asked = True
-        if known == BLOCKED:
-            continue
-        for q in range(sweep_n[m]):
-            if _free_any(world, u + sweep[m, q]) == UNKNOWN:
-                _ask(world, counters, -1, u + sweep[m, q])
-                asked = True
-    return asked
-
-
-@njit(cache=True)
-def _verify(t, world, moves, state):
-    """A lazy search checks a state when it is popped, not when it is pushed (Lazy A*: only
-    the states it expands cost validity). State t = (cell u, heading j), entered from cell
-    c = u - move j, needs its target entry, the move's swept cells and, in per-heading
-    layers, the rotation in place at c from its parent's heading to j. Returns VALID,
-    NEED (the unknown entries requested), BAD_STATE (the target or swept cells are blocked:
-    no parent can enter t) or BAD_TURN (the parent's rotation is blocked; another parent
-    may do)."""
-    layers, per_heading = world.layers, world.per_heading
-    offs, sweep, sweep_n, shift = moves.offs, moves.sweep, moves.sweep_n, moves.shift
-    counters = state.counters
-    m_count = offs.shape[0]
-    j = t & (m_count - 1)
-    u = t >> shift
-    c = u - offs[j]
-    layer = j if per_heading else 0
-    code = np.int64(state.st[t]) >> 2
-    need = False
-    bad_state = layers[layer, u] == BLOCKED
-    if layers[layer, u] == UNKNOWN:
-        _ask(world, counters, layer, u)
-        need = True
-    for q in range(sweep_n[j]):
-        v = layers[layer, c + sweep[j, q]]
-        if v == UNKNOWN:
-            _ask(world, counters, layer, c + sweep[j, q])
-            need = True
-        elif v == BLOCKED:
-            bad_state = True
-    if bad_state:
-        return BAD_STATE
-    bad_turn = False
-    if per_heading and code != IS_START:
-        if code == FROM_START:  # a start without heading: its cell with heading j
-            steps, step, h_i = 1, 1, (j - 1) % m_count
-        else:
-            steps, step = _arc(code, j, m_count)
-            h_i = code
-        for _ in range(steps):
-            unit = h_i if step == 1 else (h_i - 1) % m_count
-            h_i = (h_i + step) % m_count
-            v = layers[h_i, c]
-            if v == UNKNOWN:
-                _ask(world, counters, h_i, c)
-                need = True
-            elif v == BLOCKED or (code != FROM_START
-                                  and world.rot_blocked[(c << shift) + unit] != 0):
-                bad_turn = True
-    if bad_turn:
-        return BAD_TURN
-    return NEED if need else VALID
 
 
 @njit(cache=True, inline="always")
@@ -281,118 +106,6 @@ def _heuristic(u, j, world, moves, state):
         d2 += _turn_lb(moves.turn_lb, j, world.goal_x - u % wp, world.goal_y - u // wp,
                        moves.dx, moves.dy)
     return d2
-
-
-_AHEAD = 128  # how many of the next pops a NEED asks for as well
-
-
-_STRAIGHT = 8  # how many states straight ahead of each of them a NEED asks for as well
-
-
-@njit(cache=True, inline="always")
-def _ask_move(world, counters, layer, c, j, moves):
-    """Ask for the unknown entries of move j from cell c (target and swept cells, in
-    ``layer``); returns the target cell, or -1 when the move is known to be blocked."""
-    layers, sweep = world.layers, moves.sweep
-    u = c + moves.offs[j]
-    v = layers[layer, u]
-    if v == BLOCKED:
-        return -1
-    if v == UNKNOWN:
-        _ask(world, counters, layer, u)
-    for q in range(moves.sweep_n[j]):
-        w = layers[layer, c + sweep[j, q]]
-        if w == BLOCKED:
-            return -1
-        if w == UNKNOWN:
-            _ask(world, counters, layer, c + sweep[j, q])
-    return u
-
-
-@njit(cache=True)
-def _ask_successors(t, world, moves, state):
-    """Ask for what the likely next states after state t need: the states straight ahead
-    (same heading, up to the first one known blocked) and, per heading, the two that turn
-    by one heading (the rotation's entry and the move). Asking changes nothing of the
-    search."""
-    counters, per_heading = state.counters, world.per_heading
-    m_count = moves.offs.shape[0]
-    j = t & (m_count - 1)
-    u = t >> moves.shift
-    layer = j if per_heading else 0
-    c = u
-    for _ in range(_STRAIGHT):
-        c = _ask_move(world, counters, layer, c, j, moves)
-        if c < 0:
-            break
-    for side in (1, m_count - 1):
-        j2 = (j + side) & (m_count - 1)
-        if per_heading:
-            v = world.layers[j2, u]
-            if v == BLOCKED:
-                continue
-            if v == UNKNOWN:
-                _ask(world, counters, j2, u)
-        _ask_move(world, counters, j2 if per_heading else 0, u, j2, moves)
-
-
-@njit(cache=True)
-def _ask_ahead(world, moves, state, heap, hn, stack, sn):
-    """Also ask for what the next pops will need (the top of the fast stack, the top rows of
-    the heap): one round trip to the validity checker serves several expansions. Asking
-    changes nothing of the search."""
-    st, g = state.st, state.g
-    n_states = st.shape[0]
-    for i in range(min(sn, _AHEAD)):
-        t = stack[sn - 1 - i]
-        if t < n_states and st[t] & 3 != CLOSED and np.int64(st[t]) >> 2 != IS_START:
-            _verify(t, world, moves, state)
-            _ask_successors(t, world, moves, state)
-    for r in range(min(hn, _AHEAD)):
-        t = np.int64(heap[r, 2])
-        if (t < n_states and st[t] & 3 != CLOSED and abs(heap[r, 1]) == g[t]
-                and np.int64(st[t]) >> 2 != IS_START):
-            _verify(t, world, moves, state)
-
-
-@njit(cache=True)
-def _reparent(t, world, moves, state):
-    """After a blocked rotation: the cheapest parent of t among the closed states of the
-    cell behind it whose rotation to t's heading is not known to be blocked, or none (then t
-    is left unseen, for a later expansion there to push again). Returns ``(g, code)``, g =
-    inf when none."""
-    layers = world.layers
-    offs, shift, turn, lens = moves.offs, moves.shift, moves.turn, moves.length
-    st, g = state.st, state.g
-    m_count = offs.shape[0]
-    j = t & (m_count - 1)
-    c = (t >> shift) - offs[j]
-    best = INF
-    best_code = -1
-    for b in range(m_count):
-        p = (c << shift) + b
-        if st[p] & 3 != CLOSED or not (g[p] < INF):
-            continue
-        steps, step = _arc(b, j, m_count)
-        h_i = b
-        ok = True
-        for _ in range(steps):
-            unit = h_i if step == 1 else (h_i - 1) % m_count
-            h_i = (h_i + step) % m_count
-            if layers[h_i, c] == BLOCKED or world.rot_blocked[(c << shift) + unit] != 0:
-                ok = False
-                break
-        if ok:
-            cost = g[p] + lens[j] + turn[b, j]
-            if cost < best:
-                best = cost
-                best_code = b
-    if state.vdone[c] != 0 and layers[j, c] != BLOCKED:  # a start without heading at c
-        cost = lens[j] + turn[m_count, j]
-        if cost < best:
-            best = cost
-            best_code = FROM_START
-    return best, best_code
 
 
 @njit(cache=True)
@@ -422,7 +135,7 @@ def backward_distance(cell, world, moves, state, bheap, limit):
         v, key, tie, bn = pop(bheap, bn)
         if bstate[v] == CLOSED or -tie != bg[v]:
             continue
-        if world.lazy and _backward_needs(v, world, moves, state):
+        if world.lazy and backward_needs(v, world, moves, state):
             bheap, bn = push(bheap, bn, key, tie, v)
             counters[BACKWARD_HEAP_SIZE] = bn
             return INF, bheap, NEED
@@ -550,18 +263,17 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
         a = m_count if virtual else s & hmask
         outcome = KNOWN
         if world.lazy and not virtual and np.int64(st[s]) >> 2 != IS_START:
-            verdict = _verify(s, world, moves, state)
+            verdict = verify(s, world, moves, state)
             if verdict == NEED:
                 outcome = NEED
-                _ask_successors(s, world, moves, state)
-                _ask_ahead(world, moves, state, heap, hn, stack, sn)
+                ask_ahead(s, world, moves, state, heap, hn, stack, sn)
             elif verdict == BAD_STATE:  # no parent can enter it: never again
                 entry_blocked[s] = 1
                 st[s] = UNSEEN
                 g[s] = INF
                 continue
             elif verdict == BAD_TURN:  # its parent cannot turn to it: the next best one
-                ng, code = _reparent(s, world, moves, state)
+                ng, code = reparent(s, world, moves, state)
                 st[s] = UNSEEN
                 g[s] = INF
                 if ng < INF:
@@ -636,7 +348,7 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
                 else:
                     # rotate in place at c from heading a to j along the shorter arc: every
                     # heading on the way valid, every unit rotation not removed
-                    steps, step = _arc(a, j, m_count)
+                    steps, step = arc(a, j, m_count)
                     h_i = a
                     for _ in range(steps):
                         unit = h_i if step == 1 else (h_i - 1) % m_count
