@@ -70,7 +70,8 @@ def _init_worker(slots, counter, fn) -> None:
         _slot = counter.value
         counter.value += 1
     _slots, _job_fn = slots, fn
-    # import and compile now, so the first job's time is not spent on it
+    # import and compile the search kernels now; run_job warms each new planner configuration
+    # and pipeline set before its first timed run (runner.warm_up)
     from .runner import warm_up
 
     warm_up()

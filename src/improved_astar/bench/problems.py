@@ -1,28 +1,80 @@
-"""Benchmark problems: a map with a start and a goal cell, named by a plain spec string.
+"""Benchmark problems, named by a plain spec string: a map with a start and a goal cell, or a
+user's own OMPL problem.
 
-Spec strings (what jobs carry; :func:`expand_specs` turns ranges into single specs):
+Spec strings (what jobs carry; :func:`expand_specs` turns ranges and selections into single
+specs):
 
 * ``paper:<name>``: a paper map shipped with the package (``improved_astar/data/maps``, the
   same files as the repository's ``examples/maps``), ``<name>.yaml`` with the start/goal of
   its line in ``paper.scen``; ``paper`` alone = every map listed there.
-* ``movingai:<map>:<i>``: scenario ``i`` (0-based line of the ``.scen`` file) on MovingAI map
-  ``<map>`` (a file stem in the data directory, e.g. ``arena``; the directory is ``data_dir``,
-  else ``$IMPROVED_ASTAR_MOVINGAI``); ``<i>`` may be a range ``0-9``.
+* ``movingai:<map>:<selection>``: MovingAI scenarios on map ``<map>`` (a file stem in the
+  data directory, e.g. ``arena``, a glob of stems such as ``*`` or ``maze*``, or a path to a
+  ``.map``; the directory is ``data_dir``, else ``$IMPROVED_ASTAR_MOVINGAI``). The selection
+  is a scenario index ``i`` (0-based line of the ``.scen`` file) or a range ``0-9``, a bucket
+  ``b3`` or a range of buckets ``b0-9`` (the ``.scen`` file's first column), or ``all``. Each
+  problem keeps the published optimal length (``reference_length``), so the harness reports
+  every planner's optimality gap against it.
 * ``random:<W>x<H>:<density>:<seed>``: a generated map, ``density`` the obstacle fraction in
   [0, 1), start cell ``(0, 0)``, goal ``(W-1, H-1)``; ``<seed>`` may be a range ``0-499``.
 * ``map:<path>:<sx>,<sy>:<gx>,<gy>``: any map file :func:`improved_astar.maps.load_map` reads.
+* ``<module>:<function>`` or ``<path/file.py>:<function>``: a user's own problem, an OMPL
+  ``SimpleSetup`` the function returns (the contract is below).
 
-A problem is always solvable: generated maps are redrawn until the goal is reachable (4-connected,
-which is exactly reachability under the no-corner-cutting rule), and loaded maps are checked.
+A grid problem is always solvable: generated maps are redrawn until the goal is reachable
+(4-connected, which is exactly reachability under the no-corner-cutting rule), and loaded
+maps are checked. Every :func:`load_problem` call returns a new :class:`GridMap` object (the
+parsed file is read once per process): the caches kept with a map (distance fields,
+landmarks, padded copies) are never carried from one run to the next.
+
+User problems
+-------------
+The spec names a function of no arguments, importable from the user's path (``sys.path``,
+and the current directory, as ``python -m`` would see it) or defined in a ``.py`` file. It
+returns the problem ready to solve, in one of these forms::
+
+    return ss                      # an og.SimpleSetup with its checker, start(s) and goal
+    return si, pdef                # ob.SpaceInformation + ob.ProblemDefinition
+    return ss, world               # either of the above, then the world for our metrics:
+    return si, pdef, world         #   a GridMap, or a clearance function
+
+The state space is ``SE2StateSpace`` or ``RealVectorStateSpace(2)`` (the metrics are planar);
+the validity checker is the user's own, so ``--robot`` does not apply. The function is
+called afresh for every run, so no run inherits another's objects.
+
+``world`` is what our metrics (and the RK4 stage's repulsion) measure against; OMPL's own
+columns (time, length, clearance through the checker, ...) never need it:
+
+* a :class:`~improved_astar.maps.GridMap` in the problem's world frame: the metrics are then
+  in cells exactly as for the built-in problems, the grid planners (``type = "grid"``) search
+  its cells, and the paths are drawn over it;
+* a clearance function ``clearance(points) -> distances``: ``points`` an ``(N, 2)`` array of
+  world ``(x, y)``, the result ``(N,)`` distances to the nearest obstacle (<= 0 inside one),
+  in the problem's units. It must be a distance (1-Lipschitz): then a path sampled every
+  ``s`` with clearance above ``s / 2`` at every sample is proven collision-free as a
+  continuous curve (the ``exact_free`` column), ``min_clearance`` is the smallest sample
+  (at most ``s / 2`` above the true minimum, as :func:`improved_astar.metrics.min_clearance`),
+  and the RK4 stage repels along its gradient. Metrics are then in the problem's units;
+* nothing: the columns that need a world are NULL (``min_clearance``, ``exact_free``).
+
+Without a grid the grid planners have nothing to search: the CLI leaves those
+configurations out for that problem and says so; a job made by hand reports a clear error.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import fnmatch
 import functools
+import hashlib
+import importlib
+import importlib.util
 import os
 import re
+import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy import ndimage
@@ -31,8 +83,8 @@ from ..data import paper_maps_dir
 from ..errors import ImprovedAStarError
 from ..maps import GridMap, load_map, load_scenarios
 
-__all__ = ["Problem", "ProblemError", "expand_specs", "load_problem", "random_map",
-           "default_data_dir", "default_paper_dir"]
+__all__ = ["Problem", "ProblemError", "expand_specs", "is_user_spec", "load_problem",
+           "path_clearance", "random_map", "default_data_dir", "default_paper_dir"]
 
 _MAX_DRAWS = 1000
 
@@ -43,20 +95,36 @@ class ProblemError(ImprovedAStarError, ValueError):
 
 @dataclass(frozen=True, eq=False)
 class Problem:
-    """A map and a start/goal pair of cells ``(x, y)``."""
+    """A benchmark problem.
+
+    A grid problem is a map and a start/goal pair of cells ``(x, y)``; a user problem is the
+    user's OMPL ``setup`` (an ``og.SimpleSetup``) with, optionally, a ``grid`` (then
+    ``start``/``goal`` are the cells of its first start and goal state) or a ``clearance``
+    function (see the module docstring). ``reference_length`` is a published optimal length
+    in cells (MovingAI scenarios), else None.
+    """
 
     spec: str
-    grid: GridMap
-    start: tuple[int, int]
-    goal: tuple[int, int]
+    grid: GridMap | None
+    start: tuple[int, int] | None
+    goal: tuple[int, int] | None
+    reference_length: float | None = None
+    setup: Any = None
+    clearance: Callable[[np.ndarray], np.ndarray] | None = None
 
     @property
     def family(self) -> str:
-        """What a summary groups by: ``random:20x20:0.3``, ``movingai:arena``, ``paper:<name>``."""
+        """What a summary groups by: ``random:20x20:0.3``, ``movingai:arena``, ``paper:<name>``,
+        a user problem's spec."""
         kind, _, rest = self.spec.partition(":")
         if kind in ("random", "movingai"):
             return kind + ":" + rest.rsplit(":", 1)[0]
         return self.spec
+
+    @property
+    def is_user(self) -> bool:
+        """True for a user's own OMPL problem."""
+        return self.setup is not None
 
 
 #: The environment variable naming the MovingAI directory when no ``data_dir`` is given.
@@ -110,6 +178,10 @@ def random_map(width: int, height: int, density: float, seed: int) -> GridMap:
 
 
 # -- specs ---------------------------------------------------------------------------------
+KINDS = ("paper", "movingai", "random", "map")
+_KINDS_TEXT = "paper, movingai, random, map, or MODULE:FUNCTION / FILE.py:FUNCTION"
+
+
 def _range(text: str, spec: str) -> list[int]:
     m = re.fullmatch(r"(\d+)(?:-(\d+))?", text)
     if not m:
@@ -121,9 +193,12 @@ def _range(text: str, spec: str) -> list[int]:
     return list(range(lo, hi + 1))
 
 
-def expand_specs(specs, *, paper_dir: str | Path | None = None) -> list[str]:
-    """Expand ranges (``random:20x20:0.3:0-499``) and ``paper`` into single problem specs,
-    validating the syntax; order is kept and duplicates dropped."""
+def expand_specs(specs, *, paper_dir: str | Path | None = None,
+                 data_dir: str | Path | None = None) -> list[str]:
+    """Expand ranges (``random:20x20:0.3:0-499``), ``paper``, MovingAI selections (buckets,
+    ``all``, map globs: these read the scenario files in ``data_dir``) into single problem
+    specs, validating the syntax; order is kept and duplicates dropped. A user problem spec
+    is checked for its form only (importing it is :func:`load_problem`'s job)."""
     paper = Path(paper_dir) if paper_dir is not None else default_paper_dir()
     out: list[str] = []
     for spec in specs:
@@ -136,16 +211,64 @@ def expand_specs(specs, *, paper_dir: str | Path | None = None) -> list[str]:
                 raise ProblemError(f"{spec}: expected random:<W>x<H>:<density>:<seed or a-b>")
             out += [f"random:{m[1]}x{m[2]}:{float(m[3]):g}:{s}" for s in _range(m[4], spec)]
         elif kind == "movingai":
-            name, _, idx = rest.rpartition(":")
-            if not name:
-                raise ProblemError(f"{spec}: expected movingai:<map>:<index or a-b>")
-            out += [f"movingai:{name}:{i}" for i in _range(idx, spec)]
+            out += _expand_movingai(spec, rest, data_dir)
         elif kind in ("paper", "map"):
             out.append(spec)
+        elif is_user_spec(spec):
+            out.append(spec)
         else:
-            raise ProblemError(f"{spec}: unknown problem kind '{kind}' "
-                               "(paper, movingai, random, map)")
+            raise ProblemError(f"{spec}: unknown problem kind '{kind}' ({_KINDS_TEXT})")
     return list(dict.fromkeys(out))
+
+
+def _expand_movingai(spec: str, rest: str, data_dir) -> list[str]:
+    name, _, selection = rest.rpartition(":")
+    if not name or not selection:
+        raise ProblemError(f"{spec}: expected movingai:<map>:<index, a-b, bK, bK-L or all>")
+    if re.fullmatch(r"\d+(?:-\d+)?", selection) and not _is_glob(name):
+        return [f"movingai:{name}:{i}" for i in _range(selection, spec)]  # no file read
+    if selection == "all":
+        buckets = None
+    elif selection.startswith("b"):
+        buckets = set(_range(selection[1:], spec))
+    elif re.fullmatch(r"\d+(?:-\d+)?", selection):
+        buckets = None
+    else:
+        raise ProblemError(f"{spec}: unknown scenario selection '{selection}' (an index, a-b, "
+                           "bK, bK-L or all)")
+    data = Path(data_dir) if data_dir is not None else None
+    names = _movingai_glob(name, spec, data) if _is_glob(name) else [name]
+    out = []
+    for map_name in names:
+        _, scen_path = _movingai_files(map_name, data if data is not None else
+                                       default_data_dir())
+        scenarios = _cached_scenarios(str(scen_path))
+        if selection.startswith("b") or selection == "all":
+            out += [f"movingai:{map_name}:{i}" for i, s in enumerate(scenarios)
+                    if buckets is None or s.bucket in buckets]
+        else:
+            out += [f"movingai:{map_name}:{i}" for i in _range(selection, spec)
+                    if i < len(scenarios)]
+    if not out:
+        raise ProblemError(f"{spec}: no scenario matches '{selection}'")
+    return out
+
+
+def _is_glob(name: str) -> bool:
+    return any(c in name for c in "*?[")
+
+
+def _movingai_glob(pattern: str, spec: str, data_dir: Path | None) -> list[str]:
+    """Stems of the ``.map`` files in the data directory matching ``pattern`` that have a
+    scenario file, sorted."""
+    directory = data_dir if data_dir is not None else default_data_dir()
+    if not directory.is_dir():
+        raise ProblemError(f"{spec}: MovingAI directory {directory} not found")
+    stems = sorted(p.stem for p in directory.glob("*.map")
+                   if fnmatch.fnmatchcase(p.stem, pattern) and _scenario_files(p))
+    if not stems:
+        raise ProblemError(f"{spec}: no map with scenarios matches '{pattern}' in {directory}")
+    return stems
 
 
 def _cell(text: str, spec: str) -> tuple[int, int]:
@@ -155,13 +278,13 @@ def _cell(text: str, spec: str) -> tuple[int, int]:
     return int(m[1]), int(m[2])
 
 
-def _checked(spec: str, grid: GridMap, start, goal) -> Problem:
+def _checked(spec: str, grid: GridMap, start, goal, reference: float | None = None) -> Problem:
     for what, (x, y) in (("start", start), ("goal", goal)):
         if not grid.is_free(x, y):
             raise ProblemError(f"{spec}: {what} cell ({x}, {y}) is outside the map or blocked")
     if not reachable(grid.occupancy, start, goal):
         raise ProblemError(f"{spec}: the goal is not reachable from the start")
-    return Problem(spec, grid, tuple(start), tuple(goal))
+    return Problem(spec, grid, tuple(start), tuple(goal), reference)
 
 
 PAPER_SCENARIOS = "paper.scen"
@@ -194,12 +317,21 @@ def _load_scenarios_at(stamp: tuple[str, int, int]):
 
 
 def _cached_map(path: str) -> GridMap:
-    """A worker runs many jobs on one map: read it once (again if the file changes)."""
-    return _load_map_at(_stamp(path))
+    """A worker runs many jobs on one map: parse it once (again if the file changes), but
+    hand every problem a new :class:`GridMap` object, so nothing a run caches with the map
+    (distance fields, landmarks, padded copies, all keyed by the object) reaches the next
+    run: each run pays the same per-map costs."""
+    return dataclasses.replace(_load_map_at(_stamp(path)))
 
 
 def _cached_scenarios(path: str):
     return _load_scenarios_at(_stamp(path))
+
+
+def _scenario_files(map_path: Path) -> list[Path]:
+    stem = map_path.stem
+    return sorted(map_path.parent.glob(f"{stem}.map.scen")) or sorted(
+        map_path.parent.glob(f"{stem}-*.scen"))
 
 
 def _movingai_files(name: str, data_dir: Path) -> tuple[Path, Path]:
@@ -207,11 +339,10 @@ def _movingai_files(name: str, data_dir: Path) -> tuple[Path, Path]:
     map_path = given if given.suffix == ".map" else data_dir / f"{name}.map"
     if not map_path.is_file():
         raise ProblemError(f"movingai:{name}: map file {map_path} not found")
-    stem = map_path.stem
-    scens = sorted(map_path.parent.glob(f"{stem}.map.scen")) or sorted(
-        map_path.parent.glob(f"{stem}-*.scen"))
+    scens = _scenario_files(map_path)
     if not scens:
-        raise ProblemError(f"movingai:{name}: no scenario file {stem}*.scen beside the map")
+        raise ProblemError(f"movingai:{name}: no scenario file {map_path.stem}*.scen beside "
+                           "the map")
     return map_path, scens[0]
 
 
@@ -237,7 +368,8 @@ def load_problem(spec: str, *, data_dir: str | Path | None = None,
         if i >= len(scenarios):
             raise ProblemError(f"{spec}: {scen_path.name} has only {len(scenarios)} scenarios")
         grid = _cached_map(str(map_path))
-        return _checked(spec, grid, scenarios[i].start, scenarios[i].goal)
+        s = scenarios[i]
+        return _checked(spec, grid, s.start, s.goal, s.optimal_length)
     if kind == "paper":
         paper = Path(paper_dir) if paper_dir is not None else default_paper_dir()
         entries = _paper_scenarios(paper)
@@ -255,4 +387,224 @@ def load_problem(spec: str, *, data_dir: str | Path | None = None,
             raise ProblemError(f"{spec}: map file {path} not found")
         return _checked(spec, _cached_map(str(path.resolve())), _cell(parts[1], spec),
                         _cell(parts[2], spec))
-    raise ProblemError(f"{spec}: unknown problem kind '{kind}' (paper, movingai, random, map)")
+    if is_user_spec(spec):
+        return load_user_problem(spec)
+    raise ProblemError(f"{spec}: unknown problem kind '{kind}' ({_KINDS_TEXT})")
+
+
+# -- user problems -------------------------------------------------------------------------
+_IDENTIFIER = r"[A-Za-z_][A-Za-z0-9_]*"
+_MODULE = re.compile(rf"{_IDENTIFIER}(?:\.{_IDENTIFIER})*")
+_FUNCTION = re.compile(_IDENTIFIER)
+
+#: Sample spacing along a path, as a fraction of the space's largest extent, for the metrics
+#: of a clearance function (5e-4 of a 20 m world: 1 cm).
+CLEARANCE_SPACING = 5e-4
+
+FORMS = ("og.SimpleSetup", "(si, pdef)", "(setup, world)", "(si, pdef, world)")
+
+
+def parse_user_spec(spec: str) -> tuple[str, str] | None:
+    """``(module or file, function)`` when ``spec`` has the form ``module.name:function`` or
+    ``path/file.py:function``; None otherwise."""
+    target, sep, function = spec.rpartition(":")
+    if not sep or not _FUNCTION.fullmatch(function):
+        return None
+    if target.endswith(".py") or _MODULE.fullmatch(target):
+        return target, function
+    return None
+
+
+def is_user_spec(spec: str) -> bool:
+    """True when ``spec`` names a user problem function (see :func:`parse_user_spec`)."""
+    return parse_user_spec(spec) is not None
+
+
+def _import_file(path: Path, spec: str):
+    resolved = path.resolve()
+    if not resolved.is_file():
+        raise ProblemError(f"{spec}: no such file {path}")
+    # one module per file and process, under a name of its own (two files called
+    # problem.py do not collide)
+    name = "_improved_astar_user_" + hashlib.sha1(str(resolved).encode()).hexdigest()[:12]
+    if name in sys.modules:
+        return sys.modules[name]
+    loader_spec = importlib.util.spec_from_file_location(name, resolved)
+    module = importlib.util.module_from_spec(loader_spec)
+    sys.modules[name] = module
+    try:
+        loader_spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[name]
+        raise
+    return module
+
+
+def _import_module(name: str, spec: str):
+    try:
+        return importlib.import_module(name)
+    except ModuleNotFoundError as exc:
+        top = name.split(".")[0]
+        if exc.name not in (top, name) or os.getcwd() in sys.path:
+            raise
+    # a console script's sys.path starts at its bin directory, not where the user stands
+    sys.path.insert(0, os.getcwd())
+    return importlib.import_module(name)
+
+
+def _function(spec: str) -> Callable[[], Any]:
+    parsed = parse_user_spec(spec)
+    if parsed is None:
+        raise ProblemError(f"{spec}: expected MODULE:FUNCTION or FILE.py:FUNCTION")
+    target, name = parsed
+    try:
+        if target.endswith(".py"):
+            module = _import_file(Path(target), spec)
+        else:
+            module = _import_module(target, spec)
+    except ProblemError:
+        raise
+    except ModuleNotFoundError as exc:
+        raise ProblemError(f"{spec}: cannot import '{target}' ({exc}); run from the "
+                               "directory that holds it, or give FILE.py:FUNCTION") from None
+    except Exception as exc:  # the user's module failed while importing
+        raise ProblemError(f"{spec}: importing '{target}' failed: "
+                               f"{type(exc).__name__}: {exc}") from None
+    fn = getattr(module, name, None)
+    if not callable(fn):
+        found = sorted(n for n, v in vars(module).items()
+                       if callable(v) and not n.startswith("_")
+                       and getattr(v, "__module__", None) == module.__name__)
+        raise ProblemError(f"{spec}: '{target}' has no function '{name}'"
+                               + (f" (functions: {', '.join(found)})" if found else ""))
+    return fn
+
+
+def _setup_from(si, pdef, spec: str):
+    """A ``SimpleSetup`` over ``si`` with ``pdef``'s starts, goal and objective (the wheel
+    binds no ``setProblemDefinition``)."""
+    import ompl.geometric as og
+
+    setup = og.SimpleSetup(si)
+    if pdef.getStartStateCount() == 0:
+        raise ProblemError(f"{spec}: the problem definition has no start state")
+    for i in range(pdef.getStartStateCount()):
+        setup.addStartState(pdef.getStartState(i))
+    goal = pdef.getGoal()
+    if goal is None:
+        raise ProblemError(f"{spec}: the problem definition has no goal")
+    setup.setGoal(goal)
+    if pdef.hasOptimizationObjective():
+        setup.setOptimizationObjective(pdef.getOptimizationObjective())
+    return setup
+
+
+def _cell_of(grid: GridMap, state) -> tuple[int, int] | None:
+    from ..ompl.spaces import state_to_array
+
+    mx, my = grid.to_map(state_to_array(state)[None, :2])[0]
+    cell = (int(np.floor(mx)), int(np.floor(my)))
+    return cell if grid.in_bounds(*cell) else None
+
+
+def _normalise(value, spec: str) -> Problem:
+    import ompl.base as ob
+    import ompl.geometric as og
+
+    from ..ompl.spaces import space_kind
+
+    parts = list(value) if isinstance(value, tuple) else [value]
+    world = None
+    if len(parts) >= 2 and (isinstance(parts[-1], GridMap) or (
+            callable(parts[-1]) and not isinstance(parts[-1], (ob.ProblemDefinition,
+                                                               og.SimpleSetup)))):
+        world = parts.pop()
+    if len(parts) == 1 and isinstance(parts[0], og.SimpleSetup):
+        setup = parts[0]
+    elif (len(parts) == 2 and isinstance(parts[0], ob.SpaceInformation)
+          and isinstance(parts[1], ob.ProblemDefinition)):
+        setup = _setup_from(parts[0], parts[1], spec)
+    else:
+        got = ", ".join(type(p).__name__ for p in (value if isinstance(value, tuple)
+                                                   else [value]))
+        raise ProblemError(f"{spec}: the function returned ({got}); expected one of "
+                               f"{', '.join(FORMS)}, world = a GridMap or a clearance "
+                               "function")
+    si = setup.getSpaceInformation()
+    try:
+        space_kind(si)
+    except ImprovedAStarError as exc:
+        raise ProblemError(f"{spec}: {exc}") from None
+    if setup.getProblemDefinition().getStartStateCount() == 0:
+        raise ProblemError(f"{spec}: the setup has no start state")
+    if not setup.getProblemDefinition().getGoal():
+        raise ProblemError(f"{spec}: the setup has no goal")
+    if isinstance(world, GridMap):
+        world.check_unrotated(spec)  # the OMPL layer works in an axis-aligned frame
+        pdef = setup.getProblemDefinition()
+        goal = pdef.getGoal()
+        goal_cell = _cell_of(world, goal.getState()) if isinstance(goal, ob.GoalState) else None
+        return Problem(spec, world, _cell_of(world, pdef.getStartState(0)), goal_cell,
+                       setup=setup)
+    return Problem(spec, None, None, None, setup=setup, clearance=world)
+
+
+def load_user_problem(spec: str) -> Problem:
+    """Import and call the function ``spec`` names; its result as a :class:`Problem` (with
+    ``setup``, and ``grid`` or ``clearance`` when it gave one).
+    Every failure (import, the call, a result of the wrong kind) is one
+    :class:`ProblemError` naming the spec.
+
+    Examples
+    --------
+    >>> p = load_user_problem("examples/own_problem.py:problem")  # doctest: +SKIP
+    >>> p.is_user, p.grid is None, p.clearance is not None
+    (True, True, True)
+    """
+    fn = _function(spec)
+    try:
+        value = fn()
+    except Exception as exc:
+        raise ProblemError(f"{spec}: calling {fn.__name__}() failed: "
+                               f"{type(exc).__name__}: {exc}") from None
+    return _normalise(value, spec)
+
+
+def _clearance_values(clearance, points: np.ndarray) -> np.ndarray:
+    d = np.asarray(clearance(points), dtype=float).reshape(-1)
+    if d.shape != (len(points),):
+        raise ProblemError(f"the clearance function returned {d.size} values for "
+                               f"{len(points)} points; expected one distance per point")
+    return d
+
+
+def path_clearance(clearance, points: np.ndarray, spacing: float) -> tuple[float, bool]:
+    """``(min_clearance, exact_free)`` of the polyline ``points`` ``(N, 2)`` under a
+    clearance function: the smallest distance at samples at most ``spacing`` apart (every
+    vertex included), and whether it exceeds ``spacing / 2`` everywhere, which for a
+    1-Lipschitz distance proves the whole curve free."""
+    from ..metrics import resample
+
+    samples = resample(points, spacing)
+    d = _clearance_values(clearance, samples)
+    nearest = float(d.min())
+    return nearest, bool(np.all(d > spacing / 2))
+
+
+def clearance_repulsion(clearance, points: np.ndarray, radius: float, step: float
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """The RK4 smoother's repulsion from a clearance function: the distance (``inf`` beyond
+    ``radius``, 0 inside an obstacle) and the unit direction away from the nearest obstacle,
+    its gradient by central differences of ``step``."""
+    p = np.asarray(points, float)
+    d = _clearance_values(clearance, p)
+    offsets = np.array([[step, 0.0], [-step, 0.0], [0.0, step], [0.0, -step]])
+    probes = _clearance_values(clearance, (p[:, None, :] + offsets[None]).reshape(-1, 2))
+    probes = probes.reshape(len(p), 4)
+    grad = np.column_stack([probes[:, 0] - probes[:, 1], probes[:, 2] - probes[:, 3]])
+    norm = np.linalg.norm(grad, axis=1)
+    direction = np.zeros_like(p)
+    ok = norm > 0
+    direction[ok] = grad[ok] / norm[ok, None]
+    out = np.where(d > radius, np.inf, np.maximum(d, 0.0))
+    return out, direction
