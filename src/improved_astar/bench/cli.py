@@ -15,6 +15,10 @@ EXAMPLES = """examples:
   improved-astar bench --problems random:20x20:0.3:1-20 --planners astar improved_k2_exact \\
       rrtstar --pipelines none rk4 --runs 3 --time-limit 0.5 --out results/
   improved-astar bench --problems movingai:arena:0-9 paper --workers 2
+  improved-astar bench --problems 'movingai:*:b0-9' --data-dir ../shared/data/movingai \
+      --planners astar thetastar improved_k2_exact --workers 2
+  improved-astar bench --problems examples/own_problem.py:problem --planners \
+      improved_lattice_k2 rrtconnect rrtstar prm --pipelines none reduceVertices rk4 --runs 5
   improved-astar bench --problems random:20x20:0.2:1-500 --dask tcp://scheduler:8786
   improved-astar bench --list
 """
@@ -24,8 +28,10 @@ def add_bench_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.formatter_class = argparse.RawDescriptionHelpFormatter
     p.epilog = EXAMPLES
     p.add_argument("--problems", nargs="+", metavar="SPEC",
-                   help="problem specs: paper[:NAME], movingai:MAP:I[-J], "
-                        "random:WxH:DENSITY:SEED[-SEED], map:PATH:SX,SY:GX,GY")
+                   help="problem specs: paper[:NAME], movingai:MAP:I[-J] (MAP may be a glob; "
+                        "or :bK[-L] buckets, :all), random:WxH:DENSITY:SEED[-SEED], "
+                        "map:PATH:SX,SY:GX,GY, or your own MODULE:FUNCTION / FILE.py:FUNCTION "
+                        "returning an OMPL SimpleSetup")
     p.add_argument("--planners", nargs="+", metavar="NAME",
                    help="planner configurations (files in planners/; default: all)")
     p.add_argument("--pipelines", nargs="+", metavar="NAME", default=["none"],
@@ -37,7 +43,8 @@ def add_bench_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument("--time-limit", type=float, default=1.0, help="seconds per run")
     p.add_argument("--seed", type=int, default=1, help="OMPL seed of the first run (>= 1)")
     p.add_argument("--robot", default="point",
-                   help="point | fcl-point | circle:R | rectangle:L:W (metres)")
+                   help="point | fcl-point | circle:R | rectangle:L:W (metres); map problems "
+                        "only (a user problem has its own checker)")
     p.add_argument("--out", type=Path, default=Path("bench-results"),
                    help="output directory; rerunning into it resumes the sweep")
     p.add_argument("--workers", type=int, default=None,
@@ -70,12 +77,46 @@ def _list(config_dir) -> int:
     return 0
 
 
+def _jobs(args, problems, planners, pipelines) -> list:
+    """Problems x planners x runs; a user problem without a grid leaves the grid planners out
+    (they search a GridMap's cells), saying so on stderr."""
+    from ..errors import ParameterError
+    from .jobs import make_jobs
+    from .problems import is_user_spec, load_problem
+
+    options = {"runs": args.runs, "time_limit": args.time_limit, "seed": args.seed,
+               "robot": args.robot,
+               "data_dir": None if args.data_dir is None else str(args.data_dir),
+               "paper_dir": None if args.paper_dir is None else str(args.paper_dir)}
+    user = [s for s in problems if is_user_spec(s)]
+    if user and args.robot != "point":
+        raise ParameterError(f"--robot {args.robot}: {user[0]} is a user problem, which "
+                             "brings its own validity checker; --robot applies to the map "
+                             "problems only")
+    gridless = {s for s in user if load_problem(s).grid is None}  # also checks each loads
+    grid_planners = [p for p in planners if p.type == "grid"]
+    others = [p for p in planners if p.type != "grid"]
+    jobs = []
+    for spec in problems:
+        if spec in gridless and grid_planners:
+            names = [p.name for p in grid_planners]
+            shown = ", ".join(names[:4]) + (f" and {len(names) - 4} more" if len(names) > 4
+                                            else "")
+            print(f"bench: {spec} gives no GridMap, so the grid planners ({shown}) have no "
+                  "cells to search: left out for it", file=sys.stderr)
+        chosen = others if spec in gridless else planners
+        if chosen:
+            jobs += make_jobs([spec], chosen, pipelines, **options)
+    if not jobs:
+        raise ParameterError("no planner configuration applies to these problems")
+    return jobs
+
+
 def run_bench(args: argparse.Namespace) -> int:
     """Run the sweep the arguments describe; returns the process exit code."""
     from ..errors import ImprovedAStarError
     from .configs import load_pipelines, load_planners
     from .engines import make_engine
-    from .jobs import make_jobs
     from .problems import expand_specs
     from .runner import parse_robot
     from .sweep import run_sweep
@@ -89,11 +130,9 @@ def run_bench(args: argparse.Namespace) -> int:
         parse_robot(args.robot)
         planners = load_planners(args.config_dir, args.planners)
         pipelines = load_pipelines(args.config_dir, args.pipelines)
-        problems = expand_specs(args.problems, paper_dir=args.paper_dir)
-        jobs = make_jobs(problems, planners, pipelines, runs=args.runs,
-                         time_limit=args.time_limit, seed=args.seed, robot=args.robot,
-                         data_dir=None if args.data_dir is None else str(args.data_dir),
-                         paper_dir=None if args.paper_dir is None else str(args.paper_dir))
+        problems = expand_specs(args.problems, paper_dir=args.paper_dir,
+                                data_dir=args.data_dir)
+        jobs = _jobs(args, problems, planners, pipelines)
     except ImprovedAStarError as exc:
         print(f"bench: {exc}", file=sys.stderr)
         return 2

@@ -68,7 +68,8 @@ def csv_rows(records: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
             res = rec.get("pipelines", {}).get(name, {})
             row = dict(base, pipeline=name, pipeline_time=res.get("time"),
                        valid=None if not res else int(bool(res.get("valid"))),
-                       exact_free=None if not res else int(bool(res.get("exact_free"))),
+                       exact_free=None if res.get("exact_free") is None
+                       else int(bool(res["exact_free"])),
                        error=res.get("error") or rec.get("error"))
             row.update({m.name: res.get(m.name) for m in METRICS})
             rows.append(row)
@@ -332,6 +333,8 @@ def write_figures(records: Iterable[dict[str, Any]], out_dir: str | Path, *, job
             data_dir, paper_dir = dirs.get(spec, (None, None))
             problem = load_problem(spec, data_dir=data_dir, paper_dir=paper_dir)
         except ProblemError:
+            continue
+        if problem.grid is None:  # a user problem without a grid: .world_figures draws it
             continue
         pipelines = list(dict.fromkeys(p for r in recs for p in r.get("pipeline_names", [])))
         written.append(_path_figure(problem, recs, pipelines, out / f"paths_{_safe(spec)}.png"))

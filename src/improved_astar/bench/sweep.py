@@ -9,8 +9,9 @@ Output directory layout::
                       merged, every planner's runs side by side, each run with its run_seed
     results.db        the Planner Arena database (rebuilt from experiments/, in job order)
     runs.csv          one row per run and pipeline
-    summary.md        median and 95 % interval per family x planner x pipeline x metric
-    figures/          paths per map, box plots per metric, the k sweep
+    summary.md        median and 95 % interval per family x planner x pipeline x metric, and
+                      the optimality gap against published lengths (MovingAI) when there are any
+    figures/          paths per map (per user world), box plots per metric, the k sweep
 
 Resume: a job whose record and log exist is not run again (failed jobs neither, unless
 ``retry_failed``); the database is always rebuilt from the logs in job order, so an interrupted
@@ -145,7 +146,9 @@ def finalize(jobs: list[Job], out_dir: str | Path, *, figures: bool = True,
     """Build ``results.db``, ``runs.csv``, ``summary.md`` and ``figures/`` from the records of
     ``jobs`` found in ``out_dir`` (jobs without a record are left out)."""
     from . import report
+    from .gaps import gap_section
     from .ompl_log import build_database
+    from .world_figures import write_world_figures
 
     out = Path(out_dir)
     records = load_records(out)
@@ -153,7 +156,12 @@ def finalize(jobs: list[Job], out_dir: str | Path, *, figures: bool = True,
     db = build_database(out / DATABASE, write_experiments(ordered, out))
     report.add_error_table(db, [r for r in ordered if r.get("status") != "ok"])
     report.write_csv(ordered, out / "runs.csv")
-    report.write_summary(ordered, out / "summary.md")
+    summary = report.write_summary(ordered, out / "summary.md")
+    gaps = gap_section(ordered)
+    if gaps:
+        with summary.open("a", encoding="utf-8") as fh:
+            fh.write("\n" + "\n".join(gaps))
     if figures:
         report.write_figures(ordered, out / "figures", jobs=jobs, max_path_figures=max_path_figures)
+        write_world_figures(ordered, out / "figures", max_figures=max_path_figures)
     return db
