@@ -129,3 +129,136 @@ def test_paper_maps_come_from_the_shipped_scenario_file():
         assert (p.start, p.goal) == (s.start, s.goal) and p.grid.shape == (20, 20)
     with pytest.raises(ProblemError, match="no paper map 'nope'"):
         load_problem("paper:nope")
+
+
+def test_every_load_hands_out_a_new_grid_object():
+    # caches kept with a GridMap (distance fields, landmarks) must not outlive one run
+    a, b = load_problem("paper:random20"), load_problem("paper:random20")
+    assert a.grid is not b.grid
+    assert np.array_equal(a.grid.occupancy, b.grid.occupancy)
+
+
+@pytest.mark.skipif(not MOVINGAI.is_dir(), reason="shared MovingAI data not present")
+def test_movingai_buckets_all_and_map_globs():
+    from improved_astar.maps import load_scenarios
+
+    scen = load_scenarios(MOVINGAI / "arena.map.scen")
+    in_buckets = [i for i, s in enumerate(scen) if s.bucket in (2, 3)]
+    assert in_buckets  # the file's first column
+    assert expand_specs(["movingai:arena:b2-3"], data_dir=MOVINGAI) == [
+        f"movingai:arena:{i}" for i in in_buckets]
+    assert len(expand_specs(["movingai:arena:all"], data_dir=MOVINGAI)) == len(scen)
+    # a glob covers every map with a scenario file, in name order
+    maps = sorted(p.stem for p in MOVINGAI.glob("*.map"))
+    by_map = {}
+    for spec in expand_specs(["movingai:*:b0"], data_dir=MOVINGAI):
+        by_map.setdefault(spec.split(":")[1], []).append(spec)
+    assert sorted(by_map) == [m for m in maps if any(
+        s.bucket == 0 for s in load_scenarios(next(MOVINGAI.glob(f"{m}*.scen"))))]
+    assert list(by_map) == sorted(by_map)
+    # each problem keeps the published length
+    i = in_buckets[0]
+    p = load_problem(f"movingai:arena:{i}", data_dir=MOVINGAI)
+    assert p.reference_length == scen[i].optimal_length
+    with pytest.raises(ProblemError, match="no scenario matches"):
+        expand_specs(["movingai:arena:b900"], data_dir=MOVINGAI)
+    with pytest.raises(ProblemError, match="no map with scenarios matches 'nothing\\*'"):
+        expand_specs(["movingai:nothing*:all"], data_dir=MOVINGAI)
+    with pytest.raises(ProblemError, match="unknown scenario selection"):
+        expand_specs(["movingai:arena:x3"], data_dir=MOVINGAI)
+
+
+USER_MODULE = '''
+import numpy as np
+from ompl import base as ob, geometric as og
+
+from improved_astar.maps import GridMap
+
+
+def _space():
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0.0)
+    bounds.setHigh(10.0)
+    space.setBounds(bounds)
+    return space
+
+
+def _state(space, x, y):
+    s = space.allocState()
+    s[0], s[1] = x, y
+    return s
+
+
+def setup_only():
+    space = _space()
+    ss = og.SimpleSetup(space)
+    ss.setStateValidityChecker(lambda s: (s[0] - 5) ** 2 + (s[1] - 5) ** 2 > 4)
+    ss.setStartAndGoalStates(_state(space, 1, 1), _state(space, 9, 9))
+    return ss
+
+
+def with_grid():
+    ss = setup_only()
+    return ss, GridMap(np.zeros((20, 20), bool), resolution=0.5)
+
+
+def si_and_pdef():
+    space = _space()
+    si = ob.SpaceInformation(space)
+    si.setStateValidityChecker(lambda s: True)
+    si.setup()
+    pdef = ob.ProblemDefinition(si)
+    pdef.setStartAndGoalStates(_state(space, 1, 2), _state(space, 8, 3))
+    return si, pdef, lambda points: np.full(len(points), 3.0)
+
+
+def wrong():
+    return 42
+
+
+def fails():
+    raise RuntimeError("no licence")
+
+
+def three_d():
+    space = ob.RealVectorStateSpace(3)
+    bounds = ob.RealVectorBounds(3)
+    bounds.setLow(0.0)
+    bounds.setHigh(1.0)
+    space.setBounds(bounds)
+    return og.SimpleSetup(space)
+'''
+
+
+def test_user_problem_forms_and_errors(tmp_path, monkeypatch):
+    (tmp_path / "my_problems.py").write_text(USER_MODULE)
+    f = tmp_path / "my_problems.py"
+    p = load_problem(f"{f}:setup_only")
+    assert p.is_user and p.grid is None and p.clearance is None
+    assert p.family == f"{f}:setup_only" and p.reference_length is None
+    # a GridMap: the start and goal become its cells (0.5 m cells: (1, 1) m is cell (2, 2))
+    g = load_problem(f"{f}:with_grid")
+    assert g.grid.shape == (20, 20) and (g.start, g.goal) == ((2, 2), (18, 18))
+    # si + pdef become a SimpleSetup with the same start and goal, the clearance is kept
+    q = load_problem(f"{f}:si_and_pdef")
+    pdef = q.setup.getProblemDefinition()
+    from improved_astar.bench.problems import _start_states
+
+    assert [[s[0], s[1]] for s in _start_states(pdef)] == [[1.0, 2.0]]
+    assert list(q.clearance(np.zeros((2, 2)))) == [3.0, 3.0]
+    # module:function from the current directory, as a user types it
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert load_problem("my_problems:setup_only").is_user
+    assert expand_specs(["my_problems:setup_only", "pkg.sub:fn"]) == [
+        "my_problems:setup_only", "pkg.sub:fn"]  # the form only: nothing imported yet
+    for spec, message in (
+            ("no_such_module:problem", "cannot import 'no_such_module'"),
+            ("my_problems:nope", "has no function 'nope' \\(functions: fails, setup_only"),
+            (f"{f}:wrong", "returned \\(int\\); expected one of og.SimpleSetup"),
+            (f"{f}:fails", "calling fails\\(\\) failed: RuntimeError: no licence"),
+            (f"{f}:three_d", "RealVectorStateSpace"),
+            (f"{tmp_path / 'absent.py'}:problem", "no such file")):
+        with pytest.raises(ProblemError, match=message):
+            load_problem(spec)

@@ -480,16 +480,30 @@ def _function(spec: str) -> Callable[[], Any]:
     return fn
 
 
+def _start_states(pdef) -> list:
+    """The start states of ``pdef``, as views owned by it. (Never ``pdef.getStartState``: in
+    the 2.0.1 wheel its result is owned by Python too, and the state is freed twice.)"""
+    import ompl.base as ob
+
+    inputs = ob.PlannerInputStates()
+    inputs.use(pdef)
+    out = []
+    while (state := inputs.nextStart()) is not None:  # the valid ones, as a planner sees
+        out.append(state)
+    return out
+
+
 def _setup_from(si, pdef, spec: str):
     """A ``SimpleSetup`` over ``si`` with ``pdef``'s starts, goal and objective (the wheel
     binds no ``setProblemDefinition``)."""
     import ompl.geometric as og
 
     setup = og.SimpleSetup(si)
-    if pdef.getStartStateCount() == 0:
-        raise ProblemError(f"{spec}: the problem definition has no start state")
-    for i in range(pdef.getStartStateCount()):
-        setup.addStartState(pdef.getStartState(i))
+    starts = _start_states(pdef)
+    if not starts:
+        raise ProblemError(f"{spec}: the problem definition has no valid start state")
+    for state in starts:
+        setup.addStartState(state)  # copied
     goal = pdef.getGoal()
     if goal is None:
         raise ProblemError(f"{spec}: the problem definition has no goal")
@@ -544,8 +558,9 @@ def _normalise(value, spec: str) -> Problem:
         pdef = setup.getProblemDefinition()
         goal = pdef.getGoal()
         goal_cell = _cell_of(world, goal.getState()) if isinstance(goal, ob.GoalState) else None
-        return Problem(spec, world, _cell_of(world, pdef.getStartState(0)), goal_cell,
-                       setup=setup)
+        starts = _start_states(pdef)
+        start_cell = _cell_of(world, starts[0]) if starts else None
+        return Problem(spec, world, start_cell, goal_cell, setup=setup)
     return Problem(spec, None, None, None, setup=setup, clearance=world)
 
 

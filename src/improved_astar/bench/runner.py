@@ -10,12 +10,15 @@ The result record is plain JSON data::
 
     {"job_id", "problem", "family", "planner", "planner_type", "seed", "status", "error",
      "wall_time", "ompl": {OMPL run property: value string},
-     "pipelines": {name: {"time", "valid", "exact_free", <metric>..., "optimality_gap",
+     "pipelines": {name: {"time", "cpu_time", "valid", "exact_free", <metric>...,
+                          "optimality_gap",
                           "path": [[x, y], ...]}},
      "reference_length", "log": OMPL log text with our properties}
 
 with one entry per metric of :data:`improved_astar.metrics.METRICS` (database column
-``<pipeline key>_<metric name>``). ``optimality_gap`` is the path's length over the
+``<pipeline key>_<metric name>``). ``time`` is the pipeline's wall time (the database's
+``<pipeline>_time``), ``cpu_time`` this thread's CPU time over the same stages, which other
+load on a shared machine barely changes. ``optimality_gap`` is the path's length over the
 problem's published optimum minus 1 (MovingAI scenarios; negative when an any-angle or
 smoothed path beats the 8-connected optimum), None without one.
 
@@ -123,7 +126,8 @@ def optimality_gap(length: float | None, reference: float | None) -> float | Non
 
 
 def _empty_result(error: str | None) -> dict[str, Any]:
-    out: dict[str, Any] = {"time": None, "valid": False, "exact_free": False, "error": error}
+    out: dict[str, Any] = {"time": None, "cpu_time": None, "valid": False,
+                           "exact_free": False, "error": error}
     out.update(dict.fromkeys(m.name for m in METRICS))
     out["optimality_gap"] = None
     return out
@@ -155,7 +159,7 @@ def _apply_pipeline(pipe: PipelineConfig, path, si, problem: Problem, world=None
     grid = problem.grid
     out = _empty_result(None)
     work = og.PathGeometric(path)
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.thread_time()
     try:
         if pipe.stages:
             from ..ompl.pipelines import simplify_path
@@ -173,9 +177,11 @@ def _apply_pipeline(pipe: PipelineConfig, path, si, problem: Problem, world=None
             simplify_path(work, si, stages=list(pipe.stages), **kwargs)
     except Exception as exc:  # a smoother failing is this pipeline's result, not the job's
         out["time"] = time.perf_counter() - t0
+        out["cpu_time"] = time.thread_time() - cpu0
         out["error"] = f"{type(exc).__name__}: {exc}"
         return out
     out["time"] = time.perf_counter() - t0
+    out["cpu_time"] = time.thread_time() - cpu0
     xy = path_to_array(work)[:, :2]
     points = grid.to_map(xy) if grid is not None else xy
     out["valid"] = bool(work.check())
