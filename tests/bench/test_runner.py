@@ -10,7 +10,9 @@ from improved_astar.bench.problems import load_problem
 from improved_astar.bench.runner import run_job
 from improved_astar.search.plan import plan
 from improved_astar.smoothing.distance import DistanceField
-from tests.bench.conftest import PLANNERS
+from tests.bench.conftest import PLANNERS, REPO
+
+MOVINGAI = REPO.parent / "shared" / "data" / "movingai"
 
 PROBLEM = "random:14x14:0.25:3"
 
@@ -116,3 +118,109 @@ def test_lattice_planner_runs_through_the_benchmark():
     p = load_problem(PROBLEM)
     assert np.allclose(raw["path"][0], np.add(p.start, 0.5))
     assert np.allclose(raw["path"][-1], np.add(p.goal, 0.5))
+
+
+OWN_PROBLEM = f"{REPO / 'examples' / 'own_problem.py'}:problem"
+
+
+def test_user_problem_without_a_grid_gets_metrics_from_its_clearance_function():
+    from improved_astar.bench.problems import load_problem as load
+    from improved_astar.metrics import path_length
+
+    cfg = PlannerConfig("rrtconnect", "ompl", {}, "RRTConnect")
+    rec = run_job(job(cfg, ("none", "rk4"), problem=OWN_PROBLEM, time_limit=0.5))
+    assert rec["status"] == "ok" and rec["ompl"]["status ENUM"] == "6", rec["error"]
+    clearance = load(OWN_PROBLEM).clearance
+    for name in ("none", "rk4"):
+        res = rec["pipelines"][name]
+        pts = np.asarray(res["path"])  # the problem's own coordinates (metres)
+        assert res["length"] == pytest.approx(path_length(pts), rel=1e-6)  # pts: 6 decimals
+        # an independent dense sampling of the polyline (1 mm) bounds the reported minimum
+        dense = np.concatenate([a + np.linspace(0, 1, 1 + int(np.ceil(
+            np.linalg.norm(b - a) / 1e-3)))[:, None] * (b - a) for a, b in zip(pts[:-1], pts[1:])])
+        exact = clearance(dense).min()
+        assert exact - 1e-3 <= res["min_clearance"] <= exact + 0.01
+        assert res["exact_free"] and res["valid"] and res["optimality_gap"] is None
+    # the disc robot (0.3 m) keeps its centre that far from every obstacle
+    assert rec["pipelines"]["none"]["min_clearance"] > 0.3
+    # the RK4 stage moved the path and kept it valid
+    assert rec["pipelines"]["rk4"]["path"] != rec["pipelines"]["none"]["path"]
+
+
+def test_user_problem_errors_are_records_not_tracebacks():
+    rec = run_job(job(PlannerConfig("astar", "grid", {"method": "astar"}), problem=OWN_PROBLEM))
+    assert rec["status"] == "error" and "searches the cells of a GridMap" in rec["error"]
+    cfg = PlannerConfig("rrtconnect", "ompl", {}, "RRTConnect")
+    rec = run_job(job(cfg, problem=OWN_PROBLEM, robot="circle:0.2"))
+    assert rec["status"] == "error" and "brings its own validity checker" in rec["error"]
+
+
+def test_a_user_problem_with_a_grid_runs_the_grid_planners_like_the_builtin_one(tmp_path):
+    # the same map as a built-in problem and as a user's SimpleSetup + GridMap
+    (tmp_path / "mine.py").write_text(
+        "from ompl import geometric as og\n"
+        "from improved_astar.bench.problems import load_problem\n"
+        "from improved_astar.ompl.space_information import make_space_information\n"
+        "from improved_astar.ompl.spaces import make_state\n\n"
+        "def problem():\n"
+        f"    grid = load_problem({PROBLEM!r}).grid\n"
+        "    si = make_space_information(grid, kind='r2')\n"
+        "    ss = og.SimpleSetup(si)\n"
+        "    ss.setStartAndGoalStates(make_state(si, 0.5, 0.5), make_state(si, 13.5, 13.5))\n"
+        "    return ss, grid\n")
+    cfg = PlannerConfig("improved_k2_exact", "grid", {"method": "improved", "k": 2.0})
+    mine = run_job(job(cfg, ("none", "reduceVertices+rk4"),
+                       problem=f"{tmp_path / 'mine.py'}:problem"))
+    ours = run_job(job(cfg, ("none", "reduceVertices+rk4")))
+    assert mine["status"] == ours["status"] == "ok", mine["error"]
+    for name in ("none", "reduceVertices+rk4"):
+        a, b = mine["pipelines"][name], ours["pipelines"][name]
+        assert a["path"] == b["path"]  # in cells, like the built-in problem
+        for m in ("length", "inflection_points", "min_clearance", "exact_free"):
+            assert a[m] == pytest.approx(b[m], rel=1e-12), m
+
+
+@pytest.mark.skipif(not MOVINGAI.is_dir(), reason="shared MovingAI data not present")
+def test_optimality_gap_against_the_published_length():
+    from improved_astar.maps import load_scenarios
+
+    scen = load_scenarios(MOVINGAI / "den312d-random-1.scen")
+    pipes = load_pipelines(PLANNERS, ["none", "rk4"])
+    for i in (0, 1, 2):
+        astar, theta = (run_job(j) for j in make_jobs(
+            [f"movingai:den312d:{i}"], [PlannerConfig("astar", "grid", {"method": "astar"}),
+                                        PlannerConfig("thetastar", "grid", {"method": "theta*"})],
+            pipes, data_dir=str(MOVINGAI)))
+        ref = scen[i].optimal_length
+        assert astar["reference_length"] == ref
+        raw = astar["pipelines"]["none"]
+        # basic A* is the published 8-connected optimum (printed with 8 decimals)
+        assert abs(raw["length"] - ref) < 1e-6
+        assert raw["optimality_gap"] == pytest.approx(raw["length"] / ref - 1, abs=1e-15)
+        # any-angle and smoothed paths may beat the 8-connected optimum: negative gaps
+        assert theta["pipelines"]["none"]["optimality_gap"] <= 1e-9
+        assert astar["pipelines"]["rk4"]["optimality_gap"] < 0
+
+
+def test_first_runs_in_a_fresh_worker_are_not_outliers():
+    """One-time costs (numba cache loading, first-call imports) are paid in the warm-up:
+    in a new worker process the first timed run costs what the later ones cost, to an order
+    of magnitude. Without the warm-up the first RK4 call took about 10 ms of CPU against
+    0.9 ms for the later ones (compared on CPU time: wall time on a shared machine has
+    preemption spikes of several ms)."""
+    from improved_astar.bench.engines import ProcessEngine
+
+    cfg = PlannerConfig("astar", "grid", {"method": "astar"})
+    jobs = make_jobs(["random:5x5:0.1:1"], [cfg], load_pipelines(PLANNERS, ["rk4"]), runs=6,
+                     time_limit=0.5)
+    engine = ProcessEngine(1)
+    try:
+        records = sorted((r for _, r in engine.run(jobs)), key=lambda r: r["seed"])
+    finally:
+        engine.close()
+    assert all(r["status"] == "ok" for r in records)
+    cpu = [r["pipelines"]["rk4"]["cpu_time"] for r in records]
+    assert cpu[0] < 10 * float(np.median(cpu[1:])), cpu
+    # the warm-up ran once, before the first run, and cost more than a run
+    warm = [r["warm_up_time"] for r in records]
+    assert warm[0] > cpu[0] and all(w < 0.01 for w in warm[1:])
