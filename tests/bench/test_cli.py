@@ -47,3 +47,22 @@ def test_list(tmp_path):
     proc = bench("--list", cwd=tmp_path)
     assert proc.returncode == 0
     assert "improved_k2_exact" in proc.stdout and "reduceVertices -> rk4" in proc.stdout
+
+
+def test_bench_your_own_problem_module(tmp_path):
+    import shutil
+
+    shutil.copy(REPO / "examples" / "own_problem.py", tmp_path / "own_problem.py")
+    out = tmp_path / "res"
+    # module:function, importable from the directory the user stands in
+    proc = bench("--problems", "own_problem:problem", "--planners", "astar", "rrtconnect",
+                 "--pipelines", "none", "reduceVertices", "--time-limit", "0.2", "--workers",
+                 "0", "--no-figures", "--no-progress", "--out", str(out), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "own_problem:problem gives no GridMap, so the grid planners (astar)" in proc.stderr
+    assert "1 runs: 1 ran, 0 already done, 0 failed" in proc.stdout
+    assert "leaked" not in proc.stderr and "Traceback" not in proc.stderr
+    proc = bench("--problems", "own_problem:problem", "no_such_module:problem", "--robot",
+                 "circle:0.3", "--out", str(out), cwd=tmp_path)
+    assert proc.returncode == 2 and "brings its own validity checker" in proc.stderr
+    assert "Traceback" not in proc.stderr

@@ -215,3 +215,44 @@ def test_worker_processes_and_dask_give_identical_metrics(tmp_path):
     assert local.ran == dask.ran == len(jobs)
     assert metrics_of(local.database) == metrics_of(dask.database)
     assert comparable(local.database) == comparable(dask.database)  # also the same order
+
+
+def test_a_user_problem_benchmarks_end_to_end(tmp_path):
+    """examples/own_problem.py (analytic obstacles, no grid) with ImprovedAStar, RRTConnect,
+    RRT*, PRM and the smoothing pipelines: OMPL's database, summary and figures."""
+    from tests.bench.conftest import REPO
+
+    spec = f"{REPO / 'examples' / 'own_problem.py'}:problem"
+    pipes = ["none", "reduceVertices", "rk4", "reduceVertices+rk4"]
+    jobs = make_jobs([spec], load_planners(PLANNERS, ["improved_lattice_k2", "rrtconnect",
+                                                      "rrtstar", "prm"]),
+                     load_pipelines(PLANNERS, pipes), time_limit=0.3)
+    result = run_sweep(jobs, tmp_path, InProcessEngine(), progress=False)
+    assert (result.ran, result.failed) == (4, 0)
+    runs = read_table(result.database, "SELECT plannerConfigs.name AS planner, runs.* FROM runs "
+                                       "JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id")
+    assert sorted(r["planner"] for r in runs) == ["geometric_improved_lattice_k2", "geometric_prm",
+                                                  "geometric_rrtconnect", "geometric_rrtstar"]
+    for run in runs:
+        assert run["solved"] == 1, run["planner"]
+        for pipe in (p.replace("+", "_") for p in pipes):
+            assert run[f"{pipe}_valid"] == 1 and run[f"{pipe}_exact_free"] == 1
+            assert run[f"{pipe}_min_clearance"] > 0.3  # the disc robot's radius
+            assert run[f"{pipe}_optimality_gap"] is None  # no published length: NULL
+        assert run["reference_length"] is None
+    [exp] = read_table(result.database, "SELECT * FROM experiments")
+    assert exp["robot"] == "own checker"
+    # OMPL's own tool reads the experiment log
+    logs = sorted((tmp_path / "experiments").glob("*.log"))
+    proc = subprocess.run([sys.executable, "-m", "ompl.ompl_benchmark_statistics",
+                           *map(str, logs), "-d", str(tmp_path / "cli.db")],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    con = sqlite3.connect(str(tmp_path / "cli.db"))
+    assert con.execute("SELECT COUNT(*) FROM runs").fetchone()[0] == 4
+    con.close()
+    summary = (tmp_path / "summary.md").read_text()
+    assert "| improved_lattice_k2 | reduceVertices+rk4 | 1 | 1 | 1 | 1 |" in summary
+    assert "Optimality gap" not in summary
+    figs = sorted(p.name for p in (tmp_path / "figures").glob("*.png"))
+    assert len(figs) == 2 and figs[1].startswith("paths_") and figs[0].startswith("box_")
