@@ -224,3 +224,23 @@ def test_first_runs_in_a_fresh_worker_are_not_outliers():
     # the warm-up ran once, before the first run, and cost more than a run
     warm = [r["warm_up_time"] for r in records]
     assert warm[0] > cpu[0] and all(w < 0.01 for w in warm[1:])
+
+
+def test_no_run_inherits_state_from_the_one_before():
+    # ImprovedAStar would continue a search it was not cleared of; the problem's map caches
+    # (distance fields, padded grids) would make a later run cheaper. Run the same lattice job
+    # after other work in this process: the same search, call for call.
+    from improved_astar.bench.configs import load_planner
+
+    cfg = load_planner(PLANNERS / "improved_lattice_k2.toml")
+    first = run_job(job(cfg, ("none", "rk4")))
+    run_job(job(cfg, ("none", "rk4"), problem="random:14x14:0.1:2"))
+    again = run_job(job(cfg, ("none", "rk4"), seed=2))
+    assert first["status"] == again["status"] == "ok"
+    a, b = first["planner_stats"], again["planner_stats"]
+    assert a["expansions"] > 0 and a["state_checks"] > 0
+    for key in ("expansions", "state_checks", "motion_checks", "repairs", "levels",
+                "lattice_cost"):
+        assert a[key] == b[key], key
+    assert first["pipelines"]["rk4"]["path"] == again["pipelines"]["rk4"]["path"]
+    assert first["pid"] == again["pid"]

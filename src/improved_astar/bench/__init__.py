@@ -5,10 +5,12 @@ data) -> an engine (worker processes or Dask) runs each job through ``ompl.tools
 -> OMPL logs with our metrics spliced in -> ``results.db`` (OMPL's own log-to-SQLite tool)
 -> CSV, markdown summary, figures.
 
-Modules: :mod:`.configs` (TOML files), :mod:`.problems` (maps and start/goal), :mod:`.jobs`,
-:mod:`.runner` (one job; the grid searches run as :mod:`improved_astar.ompl.grid_planner`),
-:mod:`.ompl_log` (log splicing and the database), :mod:`.engines`, :mod:`.sweep`
-(resume, progress, outputs), :mod:`.report`, :mod:`.cli`.
+Modules: :mod:`.configs` (TOML files), :mod:`.problems` (maps and start/goal, MovingAI
+selections, a user's own OMPL problem), :mod:`.jobs`, :mod:`.runner` (one job, its warm-up;
+the grid searches run as :mod:`improved_astar.ompl.grid_planner`), :mod:`.ompl_log` (log
+splicing and the database), :mod:`.engines`, :mod:`.sweep` (resume, progress, outputs),
+:mod:`.report`, :mod:`.gaps` (the optimality gap against published lengths),
+:mod:`.world_figures` (user worlds without a grid), :mod:`.cli`.
 """
 
 from .configs import ConfigError, PipelineConfig, PlannerConfig, load_pipelines, load_planners

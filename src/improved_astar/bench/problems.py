@@ -72,7 +72,7 @@ import os
 import re
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -109,8 +109,8 @@ class Problem:
     start: tuple[int, int] | None
     goal: tuple[int, int] | None
     reference_length: float | None = None
-    setup: Any = None
-    clearance: Callable[[np.ndarray], np.ndarray] | None = None
+    setup: Any = field(default=None, repr=False)
+    clearance: Callable[[np.ndarray], np.ndarray] | None = field(default=None, repr=False)
 
     @property
     def family(self) -> str:
@@ -440,7 +440,7 @@ def _import_file(path: Path, spec: str):
     return module
 
 
-def _import_module(name: str, spec: str):
+def _import_module(name: str):
     try:
         return importlib.import_module(name)
     except ModuleNotFoundError as exc:
@@ -461,7 +461,7 @@ def _function(spec: str) -> Callable[[], Any]:
         if target.endswith(".py"):
             module = _import_file(Path(target), spec)
         else:
-            module = _import_module(target, spec)
+            module = _import_module(target)
     except ProblemError:
         raise
     except ModuleNotFoundError as exc:

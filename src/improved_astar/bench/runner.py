@@ -13,7 +13,8 @@ The result record is plain JSON data::
      "pipelines": {name: {"time", "cpu_time", "valid", "exact_free", <metric>...,
                           "optimality_gap",
                           "path": [[x, y], ...]}},
-     "reference_length", "log": OMPL log text with our properties}
+     "reference_length", "warm_up_time", "planner_stats" (ImprovedAStar's ``stats``),
+     "pid" (the process that ran it), "log": OMPL log text with our properties}
 
 with one entry per metric of :data:`improved_astar.metrics.METRICS` (database column
 ``<pipeline key>_<metric name>``). ``time`` is the pipeline's wall time (the database's
@@ -35,6 +36,7 @@ tables never land in a measured time.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import tempfile
@@ -293,6 +295,9 @@ def _benchmark(job: Job, problem: Problem, record: dict[str, Any]) -> None:
     def post_run(planner, run) -> None:
         try:
             captured["ompl"] = run.to_dict()
+            stats = getattr(made[-1], "stats", None) if made else None  # ImprovedAStar's,
+            if dataclasses.is_dataclass(stats):  # read before OMPL clears the planner
+                captured["stats"] = dataclasses.asdict(stats)
             pdef = planner.getProblemDefinition()
             exact = pdef.hasExactSolution()
             out = {}
@@ -320,6 +325,7 @@ def _benchmark(job: Job, problem: Problem, record: dict[str, Any]) -> None:
         raise RuntimeError("the benchmark recorded no run")
     errors = [getattr(p, "last_error", None) for p in made]
     record["error"] = next((e for e in errors if e), None)
+    record["planner_stats"] = captured.get("stats")
     record["ompl"] = captured["ompl"]
     record["pipelines"] = captured["pipelines"]
     record["reference_length"] = problem.reference_length
@@ -403,7 +409,8 @@ def base_record(job: Job, error: str | None = None) -> dict[str, Any]:
             "time_limit": job.time_limit, "robot": job.robot,
             "pipeline_names": list(job.pipeline_names), "status": "error", "error": error,
             "ompl": {}, "pipelines": {}, "log": None, "wall_time": None,
-            "reference_length": None, "warm_up_time": None}
+            "reference_length": None, "warm_up_time": None, "planner_stats": None,
+            "pid": os.getpid()}
 
 
 def run_job(job: Job | dict[str, Any]) -> dict[str, Any]:
