@@ -72,8 +72,9 @@ def problem():
     setup = og.SimpleSetup(space)
     # the disc is free when its centre is farther than its radius from every obstacle
     setup.setStateValidityChecker(lambda state: _disc_free(state.getX(), state.getY()))
-    # OMPL checks motions every 1 % of the extent (0.3 m) by default: enough here, the
-    # thinnest obstacle is 0.8 m thick, 1.4 m for the disc's centre
+    # motions are checked every 2 % of the extent (0.6 m; OMPL's default is 1 %): enough
+    # here, the thinnest obstacle is 0.8 m thick, 1.4 m for the disc's centre
+    setup.getSpaceInformation().setStateValidityCheckingResolution(0.02)
     start, goal = space.allocState(), space.allocState()
     for state, (x, y, yaw) in ((start, START), (goal, GOAL)):
         state.setXY(x, y)

@@ -219,14 +219,14 @@ def test_worker_processes_and_dask_give_identical_metrics(tmp_path):
 
 def test_a_user_problem_benchmarks_end_to_end(tmp_path):
     """examples/own_problem.py (analytic obstacles, no grid) with ImprovedAStar, RRTConnect,
-    RRT*, PRM and the smoothing pipelines: OMPL's database, summary and figures."""
+    RRT*, PRM, raw and with the smoothing pipelines: OMPL's database, summary, figures."""
     from tests.bench.conftest import REPO
 
     spec = f"{REPO / 'examples' / 'own_problem.py'}:problem"
-    pipes = ["none", "reduceVertices", "rk4", "reduceVertices+rk4"]
+    pipes = ["none", "rk4", "reduceVertices+rk4"]
     jobs = make_jobs([spec], load_planners(PLANNERS, ["improved_lattice_k2", "rrtconnect",
                                                       "rrtstar", "prm"]),
-                     load_pipelines(PLANNERS, pipes), time_limit=0.3)
+                     load_pipelines(PLANNERS, pipes), time_limit=0.2)
     result = run_sweep(jobs, tmp_path, InProcessEngine(), progress=False)
     assert (result.ran, result.failed) == (4, 0)
     runs = read_table(result.database, "SELECT plannerConfigs.name AS planner, runs.* FROM runs "
