@@ -262,3 +262,15 @@ def test_user_problem_forms_and_errors(tmp_path, monkeypatch):
             (f"{tmp_path / 'absent.py'}:problem", "no such file")):
         with pytest.raises(ProblemError, match=message):
             load_problem(spec)
+
+
+@pytest.mark.skipif(not MOVINGAI.is_dir(), reason="shared MovingAI data not present")
+def test_movingai_map_given_as_a_path_needs_no_data_dir(monkeypatch):
+    monkeypatch.delenv("IMPROVED_ASTAR_MOVINGAI", raising=False)
+    path = MOVINGAI / "maze-32-32-2.map"
+    specs = expand_specs([f"movingai:{path}:b3"])
+    assert specs and all(s.startswith(f"movingai:{path}:") for s in specs)
+    p = load_problem(specs[0])
+    assert p.grid.shape == (32, 32) and p.reference_length > 0
+    with pytest.raises(ProblemError, match="--data-dir"):
+        expand_specs(["movingai:arena:all"])

@@ -240,8 +240,7 @@ def _expand_movingai(spec: str, rest: str, data_dir) -> list[str]:
     names = _movingai_glob(name, spec, data) if _is_glob(name) else [name]
     out = []
     for map_name in names:
-        _, scen_path = _movingai_files(map_name, data if data is not None else
-                                       default_data_dir())
+        _, scen_path = _movingai_files(map_name, _data_dir_for(map_name, data))
         scenarios = _cached_scenarios(str(scen_path))
         if selection.startswith("b") or selection == "all":
             out += [f"movingai:{map_name}:{i}" for i, s in enumerate(scenarios)
@@ -334,7 +333,14 @@ def _scenario_files(map_path: Path) -> list[Path]:
         map_path.parent.glob(f"{stem}-*.scen"))
 
 
-def _movingai_files(name: str, data_dir: Path) -> tuple[Path, Path]:
+def _data_dir_for(name: str, data_dir) -> Path | None:
+    """The MovingAI directory a map name needs: none for a path to a ``.map`` file."""
+    if Path(name).suffix == ".map":
+        return None
+    return Path(data_dir) if data_dir is not None else default_data_dir()
+
+
+def _movingai_files(name: str, data_dir: Path | None) -> tuple[Path, Path]:
     given = Path(name)
     map_path = given if given.suffix == ".map" else data_dir / f"{name}.map"
     if not map_path.is_file():
@@ -361,8 +367,7 @@ def load_problem(spec: str, *, data_dir: str | Path | None = None,
         name, _, idx = rest.rpartition(":")
         if not name or not idx.isdigit():
             raise ProblemError(f"{spec}: expected movingai:<map>:<index>")
-        data = Path(data_dir) if data_dir is not None else default_data_dir()
-        map_path, scen_path = _movingai_files(name, data)
+        map_path, scen_path = _movingai_files(name, _data_dir_for(name, data_dir))
         scenarios = _cached_scenarios(str(scen_path))
         i = int(idx)
         if i >= len(scenarios):
