@@ -204,10 +204,10 @@ def test_optimality_gap_against_the_published_length():
 
 def test_first_runs_in_a_fresh_worker_are_not_outliers():
     """One-time costs (numba cache loading, first-call imports) are paid in the warm-up:
-    in a new worker process the first timed run costs what the later ones cost, to an order
-    of magnitude. Without the warm-up the first RK4 call took about 10 ms of CPU against
-    0.9 ms for the later ones (compared on CPU time: wall time on a shared machine has
-    preemption spikes of several ms)."""
+    in a new worker process the first timed run is of the same order of magnitude as the
+    later ones. Without the warm-up the first RK4 call took about 10 ms of CPU against
+    0.9 ms for the later ones, an order of magnitude more; with it, 1.0-1.5 times (compared on
+    CPU time: wall time on a shared machine has preemption spikes of several ms)."""
     from improved_astar.bench.engines import ProcessEngine
 
     cfg = PlannerConfig("astar", "grid", {"method": "astar"})
@@ -220,7 +220,8 @@ def test_first_runs_in_a_fresh_worker_are_not_outliers():
         engine.close()
     assert all(r["status"] == "ok" for r in records)
     cpu = [r["pipelines"]["rk4"]["cpu_time"] for r in records]
-    assert cpu[0] < 10 * float(np.median(cpu[1:])), cpu
+    # the same order of magnitude: log10 of the ratio rounds to 0 (ratio within 1/3.16-3.16)
+    assert round(np.log10(cpu[0] / np.median(cpu[1:]))) == 0, cpu
     # the warm-up ran once, before the first run, and cost more than a run
     warm = [r["warm_up_time"] for r in records]
     assert warm[0] > cpu[0] and all(w < 0.01 for w in warm[1:])
