@@ -203,6 +203,10 @@ def with_grid():
     return ss, GridMap(np.zeros((20, 20), bool), resolution=0.5)
 
 
+def no_world():
+    return setup_only(), None
+
+
 def si_and_pdef():
     space = _space()
     si = ob.SpaceInformation(space)
@@ -237,6 +241,8 @@ def test_user_problem_forms_and_errors(tmp_path, monkeypatch):
     p = load_problem(f"{f}:setup_only")
     assert p.is_user and p.grid is None and p.clearance is None
     assert p.family == f"{f}:setup_only" and p.reference_length is None
+    n = load_problem(f"{f}:no_world")
+    assert n.is_user and n.grid is None and n.clearance is None
     # a GridMap: the start and goal become its cells (0.5 m cells: (1, 1) m is cell (2, 2))
     g = load_problem(f"{f}:with_grid")
     assert g.grid.shape == (20, 20) and (g.start, g.goal) == ((2, 2), (18, 18))
@@ -255,7 +261,7 @@ def test_user_problem_forms_and_errors(tmp_path, monkeypatch):
         "my_problems:setup_only", "pkg.sub:fn"]  # the form only: nothing imported yet
     for spec, message in (
             ("no_such_module:problem", "cannot import 'no_such_module'"),
-            ("my_problems:nope", "has no function 'nope' \\(functions: fails, setup_only"),
+            ("my_problems:nope", "has no function 'nope' \\(functions: fails, no_world, setup"),
             (f"{f}:wrong", "returned \\(int\\); expected one of og.SimpleSetup"),
             (f"{f}:fails", "calling fails\\(\\) failed: RuntimeError: no licence"),
             (f"{f}:three_d", "RealVectorStateSpace"),

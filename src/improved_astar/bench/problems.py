@@ -83,8 +83,9 @@ from ..data import paper_maps_dir
 from ..errors import ImprovedAStarError
 from ..maps import GridMap, load_map, load_scenarios
 
-__all__ = ["Problem", "ProblemError", "expand_specs", "is_user_spec", "load_problem",
-           "path_clearance", "random_map", "default_data_dir", "default_paper_dir"]
+__all__ = ["CLEARANCE_SPACING", "Problem", "ProblemError", "clearance_repulsion",
+           "default_data_dir", "default_paper_dir", "expand_specs", "is_user_spec",
+           "load_problem", "load_user_problem", "path_clearance", "random_map"]
 
 _MAX_DRAWS = 1000
 
@@ -534,10 +535,10 @@ def _normalise(value, spec: str) -> Problem:
 
     parts = list(value) if isinstance(value, tuple) else [value]
     world = None
-    if len(parts) >= 2 and (isinstance(parts[-1], GridMap) or (
+    if len(parts) >= 2 and (parts[-1] is None or isinstance(parts[-1], GridMap) or (
             callable(parts[-1]) and not isinstance(parts[-1], (ob.ProblemDefinition,
                                                                og.SimpleSetup)))):
-        world = parts.pop()
+        world = parts.pop()  # None: no world given
     if len(parts) == 1 and isinstance(parts[0], og.SimpleSetup):
         setup = parts[0]
     elif (len(parts) == 2 and isinstance(parts[0], ob.SpaceInformation)
