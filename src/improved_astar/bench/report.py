@@ -334,8 +334,8 @@ def write_figures(records: Iterable[dict[str, Any]], out_dir: str | Path, *, job
             problem = load_problem(spec, data_dir=data_dir, paper_dir=paper_dir)
         except ProblemError:
             continue
-        if problem.grid is None:  # a user problem without a grid: .world_figures draws it
-            continue
+        if problem.grid is None or problem.start is None or problem.goal is None:
+            continue  # a user problem without a grid (.world_figures) or a goal cell
         pipelines = list(dict.fromkeys(p for r in recs for p in r.get("pipeline_names", [])))
         written.append(_path_figure(problem, recs, pipelines, out / f"paths_{_safe(spec)}.png"))
     rows = csv_rows(records)
