@@ -403,8 +403,9 @@ _IDENTIFIER = r"[A-Za-z_][A-Za-z0-9_]*"
 _MODULE = re.compile(rf"{_IDENTIFIER}(?:\.{_IDENTIFIER})*")
 _FUNCTION = re.compile(_IDENTIFIER)
 
-#: Sample spacing along a path, as a fraction of the space's largest extent, for the metrics
-#: of a clearance function (5e-4 of a 20 m world: 1 cm).
+#: Sample spacing along a path, as a fraction of the space's maximum extent (OMPL's
+#: ``getMaximumExtent``), for the metrics of a clearance function: 1.5 cm for the 20 m x 20 m
+#: SE2 yard of ``examples/own_problem.py`` (extent 29.9).
 CLEARANCE_SPACING = 5e-4
 
 FORMS = ("og.SimpleSetup", "(si, pdef)", "(setup, world)", "(si, pdef, world)")
