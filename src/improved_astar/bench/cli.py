@@ -15,9 +15,9 @@ EXAMPLES = """examples:
   improved-astar bench --problems random:20x20:0.3:1-20 --planners astar improved_k2_exact \\
       rrtstar --pipelines none rk4 --runs 3 --time-limit 0.5 --out results/
   improved-astar bench --problems movingai:arena:0-9 paper --workers 2
-  improved-astar bench --problems 'movingai:*:b0-9' --data-dir ../shared/data/movingai \
+  improved-astar bench --problems 'movingai:*:b0-9' --data-dir ../shared/data/movingai \\
       --planners astar thetastar improved_k2_exact --workers 2
-  improved-astar bench --problems examples/own_problem.py:problem --planners \
+  improved-astar bench --problems examples/own_problem.py:problem --planners \\
       improved_lattice_k2 rrtconnect rrtstar prm --pipelines none reduceVertices rk4 --runs 5
   improved-astar bench --problems random:20x20:0.2:1-500 --dask tcp://scheduler:8786
   improved-astar bench --list
