@@ -245,3 +245,50 @@ def test_no_run_inherits_state_from_the_one_before():
         assert a[key] == b[key], key
     assert first["pipelines"]["rk4"]["path"] == again["pipelines"]["rk4"]["path"]
     assert first["pid"] == again["pid"]
+
+
+def test_ompl_benchmark_clears_the_planner_before_every_run():
+    """What the fairness rests on (checked on the ompl 2.0.1 wheel): ot.Benchmark allocates the
+    planner once per benchmark() call and clears it before each run and after the last. The
+    harness makes one Benchmark per job, so every job has a new planner, cleared as well."""
+    import ompl.base as ob
+    import ompl.geometric as og
+    import ompl.tools as ot
+    import ompl.util as ou
+
+    calls = []
+
+    class Spy(ob.Planner):
+        def __init__(self, si):
+            super().__init__(si, "Spy")
+
+        def solve(self, ptc):
+            calls.append("solve")
+            return ob.PlannerStatus(ob.PlannerStatus.PlannerStatusType.TIMEOUT)
+
+        def clear(self):
+            calls.append("clear")
+            super().clear()
+
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0.0)
+    bounds.setHigh(1.0)
+    space.setBounds(bounds)
+    setup = og.SimpleSetup(space)
+    setup.setStateValidityChecker(lambda s: True)
+    start, goal = space.allocState(), space.allocState()
+    start[0] = start[1] = 0.1
+    goal[0] = goal[1] = 0.9
+    setup.setStartAndGoalStates(start, goal)
+    made = []
+    bench = ot.Benchmark(setup, "spy")
+    bench.addPlannerAllocator(lambda si: made.append(Spy(si)) or made[-1])
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    try:
+        bench.benchmark(ot.Request(0.01, 100.0, 3, 0.05, False, False, False))
+    finally:
+        ou.setLogLevel(level)
+    assert len(made) == 1
+    assert calls == ["clear", "solve"] * 3 + ["clear"]
