@@ -83,9 +83,18 @@ def problem():
     return setup, clearance
 
 
-if __name__ == "__main__":
+def main() -> None:
+    """Solve the problem once with RRTConnect (the objects stay local: OMPL objects holding a
+    Python checker left in module globals make the wheel report leaks at exit)."""
+    from ompl import util as ou
+
+    ou.setLogLevel(ou.LogLevel.LOG_WARN)
     ss, _ = problem()
     ss.setPlanner(og.RRTConnect(ss.getSpaceInformation()))
     if ss.solve(1.0):
         path = ss.getSolutionPath()
         print(f"RRTConnect: {path.getStateCount()} states, {path.length():.2f} m")
+
+
+if __name__ == "__main__":
+    main()

@@ -62,6 +62,12 @@ def test_bench_your_own_problem_module(tmp_path):
     assert "own_problem:problem gives no GridMap, so the grid planners (astar)" in proc.stderr
     assert "1 runs: 1 ran, 0 already done, 0 failed" in proc.stdout
     assert "leaked" not in proc.stderr and "Traceback" not in proc.stderr
+    # the example also runs as a script, quietly
+    env = {"PYTHONPATH": str(REPO / "src"), "PATH": "/usr/bin:/bin"}
+    script = subprocess.run([sys.executable, "own_problem.py"], capture_output=True, text=True,
+                            cwd=tmp_path, env=env, timeout=120)
+    assert script.returncode == 0 and script.stdout.startswith("RRTConnect: ")
+    assert script.stderr == "", script.stderr
     proc = bench("--problems", "own_problem:problem", "no_such_module:problem", "--robot",
                  "circle:0.3", "--out", str(out), cwd=tmp_path)
     assert proc.returncode == 2 and "brings its own validity checker" in proc.stderr
