@@ -36,8 +36,11 @@ def _figure(problem, recs: list[dict[str, Any]], pipelines: list[str], path: Pat
         xs = np.linspace(x0, x1, RASTER)
         ys = np.linspace(y0, y1, RASTER)
         gx, gy = np.meshgrid(xs, ys)
-        d = np.asarray(problem.clearance(np.column_stack([gx.ravel(), gy.ravel()])), float)
-        blocked = d.reshape(gx.shape) <= 0
+        try:
+            d = np.asarray(problem.clearance(np.column_stack([gx.ravel(), gy.ravel()])), float)
+            blocked = d.reshape(gx.shape) <= 0
+        except Exception:  # a clearance function that breaks the contract: paths only (its
+            blocked = None  # runs' metrics already carry the error)
     n = len(pipelines)
     cols = min(n, 3)
     rows = math.ceil(n / cols)
