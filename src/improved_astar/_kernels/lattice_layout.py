@@ -94,7 +94,10 @@ class State(NamedTuple):
     costs; ``vdone`` (n,) set when the start without heading at a cell is expanded;
     ``bstate``, ``bg`` (n,) the backward search's status and distances; ``counters``
     (:data:`N_COUNTERS`,) int64 by the names above; ``f_last`` (1,) the f last popped;
-    ``best_dist`` (1,) octile distance from the best state's cell to the goal."""
+    ``best_dist`` (1,) octile distance from the best state's cell to the goal; ``ahead``
+    (n * M,) in a lazy search (else (0,)): what :func:`.lattice_lazy.ask_ahead` has already
+    asked for a state (:data:`AHEAD_VERIFIED`, :data:`AHEAD_SUCCESSORS` bits), so that each
+    round trip scans only the states it has not seen."""
 
     st: np.ndarray
     g: np.ndarray
@@ -104,6 +107,10 @@ class State(NamedTuple):
     counters: np.ndarray
     f_last: np.ndarray
     best_dist: np.ndarray
+    ahead: np.ndarray
+
+
+AHEAD_VERIFIED, AHEAD_SUCCESSORS = 1, 2  # bits of State.ahead
 
 
 @njit(cache=True, inline="always")

@@ -15,6 +15,8 @@ from numba import njit
 
 from .grid import CLOSED, INF
 from .lattice_layout import (
+    AHEAD_SUCCESSORS,
+    AHEAD_VERIFIED,
     BAD_STATE,
     BAD_TURN,
     BLOCKED,
@@ -161,20 +163,26 @@ def _ask_successors(t, world, moves, state):
 def ask_ahead(s, world, moves, state, heap, hn, stack, sn):
     """After state s needed entries: also ask for what s's likely successors and the next
     pops will need (the top of the fast stack and their successors, the top rows of the
-    heap): one round trip to the validity checker serves several expansions. Asking changes
-    nothing of the search."""
-    _ask_successors(s, world, moves, state)
-    st, g = state.st, state.g
+    heap): one round trip to the validity checker serves several expansions. Each state is
+    looked at once (``state.ahead``: its entries are known after this round trip). Asking
+    changes nothing of the search."""
+    st, g, ahead = state.st, state.g, state.ahead
+    if ahead[s] & AHEAD_SUCCESSORS == 0:
+        ahead[s] |= AHEAD_VERIFIED | AHEAD_SUCCESSORS
+        _ask_successors(s, world, moves, state)
     n_states = st.shape[0]
     for i in range(min(sn, _AHEAD)):
         t = stack[sn - 1 - i]
-        if t < n_states and st[t] & 3 != CLOSED and np.int64(st[t]) >> 2 != IS_START:
+        if (t < n_states and ahead[t] & AHEAD_SUCCESSORS == 0 and st[t] & 3 != CLOSED
+                and np.int64(st[t]) >> 2 != IS_START):
+            ahead[t] |= AHEAD_VERIFIED | AHEAD_SUCCESSORS
             verify(t, world, moves, state)
             _ask_successors(t, world, moves, state)
     for r in range(min(hn, _AHEAD)):
         t = np.int64(heap[r, 2])
-        if (t < n_states and st[t] & 3 != CLOSED and abs(heap[r, 1]) == g[t]
-                and np.int64(st[t]) >> 2 != IS_START):
+        if (t < n_states and ahead[t] == 0 and st[t] & 3 != CLOSED
+                and abs(heap[r, 1]) == g[t] and np.int64(st[t]) >> 2 != IS_START):
+            ahead[t] |= AHEAD_VERIFIED
             verify(t, world, moves, state)
 
 

@@ -287,7 +287,9 @@ class LatticeSearch:
                               g=_touched_zeros(self._n_states, np.float64),
                               vdone=np.zeros(n_cells, np.uint8), bstate=self._bstate,
                               bg=self._bg, counters=counters, f_last=np.array([-np.inf]),
-                              best_dist=np.array([np.inf]))
+                              best_dist=np.array([np.inf]),
+                              ahead=(_touched_zeros(self._n_states, np.uint8) if self._lazy
+                                     else np.zeros(0, np.uint8)))
         self._heap = kheap.new_heap()
         self._stack = np.empty(256, np.int64)  # the lattice's fast stack, kept between runs
         self._status = "running"
