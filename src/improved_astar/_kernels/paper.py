@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .grid import CLOSED, DX8, DY8, INF, OPEN, SQRT2, UNSEEN, diag_ok, estimate, new_search, trace
+from .grid import CLOSED, DX8, DY8, INF, OPEN, SQRT2, UNSEEN, diag_ok, estimate
 from .heap import compact, less, pop, push_in
 
 
@@ -23,7 +23,10 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg)
     Returns ``(path_flat_indices, g_of_goal, expansions)``.
     """
     n = free.shape[0]
-    state, g, parent = new_search(n, start)
+    state = np.zeros(n, np.uint8)
+    g = np.empty(n, np.float64)
+    g[start] = 0.0
+    state[start] = OPEN
     stamp = np.empty(n, np.float64)  # insertion number of the live open-list entry
     offs = DY8 * wp + DX8
     gx = goal % wp
@@ -61,7 +64,7 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg)
         state[v] = CLOSED
         expansions += 1
         if v == goal:
-            return trace(parent, v), g[v], expansions
+            return _trace(arrive, offs, v), g[v], expansions
         if hn + 9 > heap.shape[0]:  # room for this expansion's pushes and the held entry
             hn = compact(heap, hn, state, stamp)
         gv = g[v]
@@ -80,7 +83,6 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg)
                 ng = gv + 1.0
             if state[u] == UNSEEN or ng < g[u]:
                 g[u] = ng
-                parent[u] = v
                 arrive[u] = m
                 state[u] = OPEN
                 hu = estimate(heuristic, vx + DX8[m] - gx, vy + DY8[m] - gy, lm, lmg, u)
@@ -95,3 +97,20 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg)
                 else:
                     hn = push_in(heap, hn, f, seq, u)
     return np.empty(0, np.int64), INF, expansions
+
+
+@njit(cache=True)
+def _trace(arrive, offs, node):
+    """The path to ``node``, back along the moves into each node (8: the start)."""
+    n = 1
+    v = node
+    while arrive[v] != 8:
+        v -= offs[arrive[v]]
+        n += 1
+    out = np.empty(n, np.int64)
+    v = node
+    for i in range(n - 1, -1, -1):
+        out[i] = v
+        if arrive[v] != 8:
+            v -= offs[arrive[v]]
+    return out
