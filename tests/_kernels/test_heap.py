@@ -35,14 +35,18 @@ def test_heap_pops_in_key_then_tie_order():
 
 @njit
 def _compact_then_pop(keys, nodes, state):
-    """Paper-mode bookkeeping: each push stamps its node with its seq; compact, pop all."""
+    """Paper-mode bookkeeping: each push stamps its node with its seq, closing a node sets
+    its stamp to -1; compact, pop all."""
     h = np.empty((keys.shape[0] + 16, 3), np.float64)
     stamp = np.full(state.shape[0], -1.0)
     n = 0
     for i in range(keys.shape[0]):
         stamp[nodes[i]] = float(i)
         n = H.push_in(h, n, keys[i], float(i), nodes[i])
-    n = H.compact(h, n, state, stamp)
+    for v in range(state.shape[0]):
+        if state[v] == CLOSED:
+            stamp[v] = -1.0
+    n = H.compact(h, n, stamp)
     out = np.empty(n, np.int64)
     for i in range(n):
         _, _, tie, n = H.pop(h, n)

@@ -14,8 +14,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .grid import CLOSED
-
 
 @njit(cache=True)
 def grow(h):
@@ -100,14 +98,14 @@ def heap_push(h, n, key, tie, val):
 
 
 @njit(cache=True)
-def compact(h, n, state, stamp):
-    """Drop the stale entries of a paper-mode heap (closed nodes, or a seq that is not the
-    node's stamp) and restore the heap order; returns the new size. (key, seq) is a strict
-    total order, so the pops that follow are the same as without compaction."""
+def compact(h, n, stamp):
+    """Drop the stale entries of a paper-mode heap (a seq that is not the node's stamp; a
+    closed node's stamp is -1) and restore the heap order; returns the new size. (key, seq)
+    is a strict total order, so the pops that follow are the same as without compaction."""
     m = 0
     for i in range(n):
         v = np.int64(h[i, 2])
-        if state[v] != CLOSED and h[i, 1] == stamp[v]:
+        if h[i, 1] == stamp[v]:
             h[m, 0] = h[i, 0]
             h[m, 1] = h[i, 1]
             h[m, 2] = h[i, 2]

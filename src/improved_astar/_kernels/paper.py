@@ -6,8 +6,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .grid import CLOSED, DX8, DY8, INF, OPEN, SQRT2, UNSEEN, diag_ok, estimate
+from .grid import DX8, DY8, INF, SQRT2, diag_ok, estimate
 from .heap import compact, less, pop, push_in
+
+_CLOSED = 16  # the node byte's closed bit
 
 
 @njit(cache=True)
@@ -23,11 +25,14 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg)
     Returns ``(path_flat_indices, g_of_goal, expansions)``.
     """
     n = free.shape[0]
-    state = np.zeros(n, np.uint8)
+    # One byte per node: 0 unseen, else 1 + the move into it (its parent -> it; 8 at the
+    # start), plus _CLOSED once expanded. No parent array: the parent is one move back.
+    # (The fewer arrays a push writes, the fewer cache misses: most of the time here.)
+    node = np.zeros(n, np.uint8)
     g = np.empty(n, np.float64)
     g[start] = 0.0
-    state[start] = OPEN
-    stamp = np.empty(n, np.float64)  # insertion number of the live open-list entry
+    node[start] = 9
+    stamp = np.empty(n, np.float64)  # insertion number of the live entry; -1 once closed
     offs = DY8 * wp + DX8
     gx = goal % wp
     gy = goal // wp
@@ -40,8 +45,6 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg)
     stamp[start] = seq
     hn = push_in(heap, hn, estimate(heuristic, start % wp - gx, start // wp - gy, lm, lmg, start),
                   seq, start)
-    arrive = np.empty(n, np.uint8)  # move index into each node (its parent -> it), 8 = start
-    arrive[start] = 8
     # _HELD: the best entry pushed by the last expansion waits outside the heap; it is the
     # next pop whenever it beats the heap's top (often: going straight on lowers F), which
     # saves its push and pop. (F, seq) is a strict total order, so the pops are unchanged.
@@ -59,21 +62,23 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg)
                 hn = push_in(heap, hn, held_f, held_seq, held)
                 held = -1
             v, key, tie, hn = pop(heap, hn)
-        if state[v] == CLOSED or tie != stamp[v]:
+        if tie != stamp[v]:  # stale (a later push, or closed)
             continue
-        state[v] = CLOSED
+        node[v] |= _CLOSED
+        stamp[v] = -1.0
         expansions += 1
         if v == goal:
-            return _trace(arrive, offs, v), g[v], expansions
+            return _trace(node, offs, v), g[v], expansions
         if hn + 9 > heap.shape[0]:  # room for this expansion's pushes and the held entry
-            hn = compact(heap, hn, state, stamp)
+            hn = compact(heap, hn, stamp)
         gv = g[v]
-        a = arrive[v]
+        a = (node[v] & 15) - 1
         vx = v % wp
         vy = v // wp
         for m in range(8):
             u = v + offs[m]
-            if free[u] == 0 or state[u] == CLOSED:
+            nu = node[u]
+            if free[u] == 0 or nu & _CLOSED:
                 continue
             if m & 1:
                 if not diag_ok(free, v, offs[(m + 7) & 7], offs[(m + 1) & 7], corner_cutting):
@@ -81,10 +86,9 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg)
                 ng = gv + SQRT2
             else:
                 ng = gv + 1.0
-            if state[u] == UNSEEN or ng < g[u]:
+            if nu == 0 or ng < g[u]:
                 g[u] = ng
-                arrive[u] = m
-                state[u] = OPEN
+                node[u] = m + 1
                 hu = estimate(heuristic, vx + DX8[m] - gx, vy + DY8[m] - gy, lm, lmg, u)
                 f = ng + hu + turn[a, m]
                 seq += 1.0
@@ -100,17 +104,17 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg)
 
 
 @njit(cache=True)
-def _trace(arrive, offs, node):
-    """The path to ``node``, back along the moves into each node (8: the start)."""
+def _trace(node, offs, end):
+    """The path to ``end``, back along the move into each node (8: the start)."""
     n = 1
-    v = node
-    while arrive[v] != 8:
-        v -= offs[arrive[v]]
+    v = end
+    while (node[v] & 15) != 9:
+        v -= offs[(node[v] & 15) - 1]
         n += 1
     out = np.empty(n, np.int64)
-    v = node
+    v = end
     for i in range(n - 1, -1, -1):
         out[i] = v
-        if arrive[v] != 8:
-            v -= offs[arrive[v]]
+        if (node[v] & 15) != 9:
+            v -= offs[(node[v] & 15) - 1]
     return out
