@@ -37,7 +37,7 @@ import numpy as np
 from numba import njit
 
 from .grid import CLOSED, F_EPS, INF, OPEN, UNSEEN, octile
-from .heap import pop, push
+from .heap import grow, pop, push, push_in
 from .lattice_layout import (
     BACKWARD_EXPANSIONS,
     BACKWARD_HEAP_SIZE,
@@ -144,6 +144,8 @@ def backward_distance(cell, world, moves, state, bheap, limit):
         gv = bg[v]
         vx = v % wp
         vy = v // wp
+        if bn + m_count > bheap.shape[0]:  # room for the pushes below: they reassign nothing
+            bheap = grow(bheap)
         for m in range(m_count):
             # predecessor u reaches v by move m; edges are symmetric, so step back along m
             u = v - offs[m]
@@ -161,7 +163,7 @@ def backward_distance(cell, world, moves, state, bheap, limit):
                 bg[u] = ng
                 bstate[u] = OPEN
                 h = octile(vx - moves.dx[m] - tx, vy - moves.dy[m] - ty)
-                bheap, bn = push(bheap, bn, ng + h, -ng, u)
+                bn = push_in(bheap, bn, ng + h, -ng, u)
         if v == cell:
             counters[BACKWARD_HEAP_SIZE] = bn
             return gv, bheap, KNOWN
@@ -330,6 +332,11 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
             return FOUND, heap, bheap, stack
         if not per_heading and a < m_count and _dominated(st, g, dom, c << shift, a, gs):
             continue
+        # Room for this expansion's pushes, made here so that the pushes reassign no array:
+        # each assignment of an array variable costs numba a reference count update, and one
+        # per push was a quarter of exact mode's time.
+        if hn + m_count > heap.shape[0]:
+            heap = grow(heap)
         for j in range(m_count):
             u = c + offs[j]
             layer = j if per_heading else 0
@@ -392,7 +399,7 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
                     # ties go to larger g (deeper first); among states that reach no goal
                     # (key inf) to smaller g: Dijkstra's order, so that the tree path to the
                     # closest approach (the approximate solution) is a shortest one
-                    heap, hn = push(heap, hn, f, ng if f == INF else -ng, t)
+                    hn = push_in(heap, hn, f, ng if f == INF else -ng, t)
     counters[HEAP_SIZE] = hn
     counters[STACK_SIZE] = 0
     return FAILED, heap, bheap, stack
