@@ -20,7 +20,7 @@ from .grid import (
     new_search,
     trace,
 )
-from .heap import pop, pop_keyed, push, push_keyed
+from .heap import grow, grow_keyed, pop, pop_keyed, push, push_in, push_keyed_in
 
 
 def astar_cells(free, wp, start, goal, corner_cutting, heuristic, lm=None, lmg=None):
@@ -66,6 +66,8 @@ def _astar_cells(free, wp, start, goal, corner_cutting, heuristic, lm, lmg):
         gv = g[v]
         vx = v % wp
         vy = v // wp
+        if hn + 8 > heap.shape[0]:  # room for the pushes below: they reassign nothing
+            heap = grow(heap)
         for m in range(8):
             u = v + offs[m]
             if free[u] == 0 or state[u] == CLOSED:
@@ -85,7 +87,7 @@ def _astar_cells(free, wp, start, goal, corner_cutting, heuristic, lm, lmg):
                     stack[sn] = u
                     sn += 1
                 else:
-                    heap, hn = push(heap, hn, f, -ng, u)
+                    hn = push_in(heap, hn, f, -ng, u)
     return np.empty(0, np.int64), INF, expansions
 
 
@@ -214,6 +216,8 @@ def jps_kernel(free, wp, start, goal, heuristic, lm, lmg, state, g, parent, arri
                 dirs |= (1 << ((a + 2) & 7)) | (1 << ((a + 1) & 7))
             if free[v - left] != 0 and free[back - left] == 0:
                 dirs |= (1 << ((a + 6) & 7)) | (1 << ((a + 7) & 7))
+        if hn + 8 > heap.shape[0]:  # room for the pushes below: they reassign nothing
+            heap = grow_keyed(heap)
         for m in range(8):
             if not (dirs >> m) & 1:
                 continue
@@ -238,5 +242,5 @@ def jps_kernel(free, wp, start, goal, heuristic, lm, lmg, state, g, parent, arri
                     stack[sn] = u
                     sn += 1
                 else:
-                    heap, hn = push_keyed(heap, hn, f, u)
+                    hn = push_keyed_in(heap, hn, f, u)
     return np.empty(0, np.int64), INF, expansions, stack, heap

@@ -151,6 +151,14 @@ def push_keyed(h, n, key, val):
 
 
 @njit(cache=True, inline="always")
+def push_keyed_in(h, n, key, val):
+    """Push into a keyed heap with room for it (the array is never reassigned: each
+    reassignment costs numba a reference count update)."""
+    sift_up_keyed(h, n, key, val)
+    return n + 1
+
+
+@njit(cache=True, inline="always")
 def pop_keyed(h, n):
     """Remove the top entry; returns (value, key, new size). Bottom-up deletion as pop."""
     key = h[0, 0]
