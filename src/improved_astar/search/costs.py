@@ -5,17 +5,49 @@
 (:func:`paper_turn_table`); the heading lattice adds the *shifted* penalty
 ``k * (angle_cost(cos) - angle_cost(1))`` to the path cost (:func:`lattice_turn_costs`), so
 that going straight costs 0 instead of the reward 2/e - 1 and every edge cost stays positive.
+The any-angle search (:mod:`.improved_thetastar`) adds the same shifted penalty at each vertex
+of its polyline, for the cosine of the real heading change there
+(:func:`shifted_angle_cost`, compiled so that its kernel calls it).
 """
 
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
+from numba import njit
 
 from .moves import lattice_moves
 
-__all__ = ["angle_cost", "lattice_turn_costs", "paper_turn_table", "turn_cosines"]
+__all__ = ["angle_cost", "lattice_turn_costs", "paper_turn_table", "shifted_angle_cost",
+           "turn_cosines"]
+
+
+@njit(cache=True)
+def _angle_cost(c: float) -> float:
+    # eq. 5, the one place it is written; angle_cost maps it over arrays
+    if c > 0:
+        return 2.0 * math.exp(-c) - 1.0
+    return 1.0 - c
+
+
+_angle_cost_array = np.vectorize(_angle_cost, otypes=[float])
+
+
+@njit(cache=True)
+def shifted_angle_cost(cos_theta: float) -> float:
+    """Eq. 5 shifted so that going straight on costs 0: ``angle_cost(cos) - angle_cost(1)``
+    (0 at ``cos = 1``, 1.264 at 90 degrees, 2.264 for a reversal); ``cos`` is clipped to
+    [-1, 1]. A compiled scalar function: the any-angle kernel takes it as an argument.
+
+    Examples
+    --------
+    >>> shifted_angle_cost(1.0), round(shifted_angle_cost(0.0), 3)
+    (0.0, 1.264)
+    """
+    c = min(1.0, max(-1.0, cos_theta))
+    return _angle_cost(c) - _angle_cost(1.0)
 
 
 def angle_cost(cos_theta: np.ndarray | float) -> np.ndarray | float:
@@ -28,8 +60,8 @@ def angle_cost(cos_theta: np.ndarray | float) -> np.ndarray | float:
     (-0.264, 1.0, 2.0)
     """
     c = np.asarray(cos_theta, dtype=float)
-    out = np.where(c > 0, 2.0 * np.exp(-c) - 1.0, 1.0 - c)
-    return float(out) if out.ndim == 0 else out
+    out = _angle_cost_array(c)
+    return float(out) if out.ndim == 0 else np.asarray(out, dtype=float)
 
 
 def turn_cosines(moves: np.ndarray) -> np.ndarray:

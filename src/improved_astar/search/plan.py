@@ -13,6 +13,10 @@
     Eq. 3-5 read literally (:mod:`.paper`): the penalty in the priority only.
 ``method="theta*"``
     Any-angle Theta* (:mod:`.thetastar`).
+``method="improved-theta*"``
+    Theta* with the angle-change penalty at each vertex of its any-angle path
+    (:mod:`.improved_thetastar`): the same J as exact mode over real heading changes, found
+    heuristically; Theta* itself at ``k = 0``.
 
 Bad input raises :class:`~improved_astar.errors.PlanningError` (its subclasses
 ``ParameterError``, ``InvalidStart``, ``InvalidGoal``); an unreachable goal returns
@@ -35,6 +39,7 @@ from .lattice import LatticeSearch, polyline_length
 from .options import Diagonal, Heuristic, Method, Mode, SearchOptions
 from .padded import cells_of, flat_index, padded_free
 from .paper import paper_astar
+from .improved_thetastar import improved_theta_star
 from .thetastar import theta_star
 
 __all__ = ["PlanResult", "plan"]
@@ -52,14 +57,15 @@ class PlanResult:
     found : bool
         Whether a path was found (also the truth value of the result).
     cells : ndarray, shape (N, 2), int64
-        ``(x, y)`` cells from start to goal (waypoints for Theta*); ``(0, 2)`` if not found.
+        ``(x, y)`` cells from start to goal (waypoints for the Theta*s); ``(0, 2)`` if not
+        found.
     path : ndarray, shape (N, 2), float
         The cell centres, map coordinates (cells).
     length : float
         Euclidean length of ``path``, cells (inf if not found).
     cost : float
         What the method minimised: the path length for astar, Theta* and paper mode, the
-        objective J for exact mode (inf if not found).
+        objective J for exact mode and improved Theta* (inf if not found).
     expansions : int
         Nodes closed: lattice states for exact mode (without the backward distance search),
         jump points for astar without corner cutting.
@@ -166,7 +172,8 @@ def plan(
         Free cells ``(x, y)`` of ``grid``.
     method, k, mode, diagonal, heuristic, epsilon
         See :class:`~improved_astar.search.options.SearchOptions`: ``astar``, ``improved``
-        (the paper's k = 2 by default; ``mode`` ``exact`` or ``paper``) or ``theta*``;
+        (the paper's k = 2 by default; ``mode`` ``exact`` or ``paper``), ``theta*`` or
+        ``improved-theta*`` (Theta* with the penalty, scaled by ``k``);
         the diagonal rule; ``octile``, ``euclidean`` or ``landmarks`` (astar and paper mode:
         a per-map differential heuristic built on first use, for maps queried many times);
         exact mode's suboptimality bound (J at most epsilon times the optimum).
@@ -216,6 +223,9 @@ def plan(
                                             heuristic=hcode, landmarks=lm, landmark_goal=lmg)
     elif opts.method is Method.THETA_STAR:
         idx, cost, expansions = theta_star(flat, wp, s_idx, g_idx, corner_cutting=cut)
+    elif opts.method is Method.IMPROVED_THETA_STAR:
+        idx, cost, expansions = improved_theta_star(flat, wp, s_idx, g_idx, corner_cutting=cut,
+                                                    k=opts.k)
     else:
         idx, cost, expansions = paper_astar(flat, wp, s_idx, g_idx, corner_cutting=cut,
                                             heuristic=hcode, k=opts.k, landmarks=lm,
