@@ -1,8 +1,8 @@
 """The ``improved-astar`` console script.
 
 Subcommands: ``plan`` (one problem on a map file), ``demo`` (the paper's four maps, basic vs
-improved A*), ``bench`` (comparative sweeps in OMPL's benchmark format) and ``reproduce``
-(the paper's experiments). Errors print one line to stderr and exit with status 2; no
+improved A*), ``bench`` (comparative sweeps in OMPL's benchmark format), ``reproduce``
+(the paper's experiments) and ``pareto`` (the turns-length front of every search). Errors print one line to stderr and exit with status 2; no
 tracebacks.
 """
 
@@ -315,6 +315,12 @@ def build_parser() -> argparse.ArgumentParser:
                                          "plus 500 random maps per density with CIs")
     add_reproduce_arguments(r)
     r.set_defaults(func=run_reproduce)
+    from .bench.pareto import add_pareto_arguments, run_pareto
+
+    f = sub.add_parser("pareto", help="turns against length over 500 random maps per density: "
+                                      "every grid search and k sweep, raw and after RK4")
+    add_pareto_arguments(f)
+    f.set_defaults(func=run_pareto)
     return parser
 
 

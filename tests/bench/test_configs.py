@@ -33,6 +33,9 @@ def test_every_shipped_planner_and_pipeline_loads():
             assert c.params["k"] == float(k) and c.params["mode"] == mode
     assert planners["astar"].params["method"] == "astar"
     assert planners["thetastar"].params["method"] == "theta*"
+    for k in ("0", "0.1", "0.25", "0.5", "1", "2", "5", "10"):
+        c = planners[f"improved_thetastar_k{k}"]
+        assert c.type == "grid" and c.params == {"method": "improved-theta*", "k": float(k)}
     assert {planners[n].planner for n in ("rrtstar", "prm", "rrtconnect")} == {
         "RRTstar", "PRM", "RRTConnect"}
     assert not planners["rrtstar"].deterministic and planners["astar"].deterministic
