@@ -2,8 +2,8 @@
 
 Subcommands: ``plan`` (one problem on a map file), ``demo`` (the paper's four maps, basic vs
 improved A*), ``bench`` (comparative sweeps in OMPL's benchmark format), ``reproduce``
-(the paper's experiments) and ``pareto`` (the turns-length front of every search). Errors print one line to stderr and exit with status 2; no
-tracebacks.
+(the paper's experiments) and ``pareto`` (the turns-length front of every search). Errors
+print one line to stderr and exit with status 2; no tracebacks.
 """
 
 from __future__ import annotations

@@ -34,12 +34,12 @@ import numpy as np
 from ..errors import InvalidGoal, InvalidStart, ParameterError
 from ..maps import GridMap
 from .astar import basic_astar
+from .improved_thetastar import improved_theta_star
 from .landmarks import landmarks_for
 from .lattice import LatticeSearch, polyline_length
 from .options import Diagonal, Heuristic, Method, Mode, SearchOptions
 from .padded import cells_of, flat_index, padded_free
 from .paper import paper_astar
-from .improved_thetastar import improved_theta_star
 from .thetastar import theta_star
 
 __all__ = ["PlanResult", "plan"]
