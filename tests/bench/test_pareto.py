@@ -66,8 +66,9 @@ def test_one_map_end_to_end(tmp_path):
         shutil.copy(PLANNERS / "pipelines" / f"{name}.toml", config / "pipelines")
     text = pareto(tmp_path / "out", make_engine(0), maps=1, sampling_maps=0, progress=False,
                   config_dir=config)
-    png = tmp_path / "out" / "pareto.png"
-    assert png.stat().st_size > 50_000 and png.read_bytes()[:4] == b"\x89PNG"
+    for name in ("pareto.png", "pareto_thetastar.png"):
+        png = tmp_path / "out" / name
+        assert png.stat().st_size > 50_000 and png.read_bytes()[:4] == b"\x89PNG"
     assert (tmp_path / "out" / "pareto.md").read_text() == text
     for d in ("20%", "30%"):  # Theta* and improved Theta* at k = 0 are the same path
         goal = [line for line in text.splitlines() if line.startswith(f"| {d} | 0 | 1 |")]

@@ -133,7 +133,8 @@ def _ci(t: tuple[float, float, float], digits: int = 2) -> str:
 
 def goal_table(rows, fams: list[Family]) -> tuple[list[str], dict]:
     """Improved Theta* at each k against Theta*, paired per map: the markdown lines and, per
-    density, the best k that meets the goal (None when none does)."""
+    density, the best k that meets the goal (None when none does), with the mean changes in
+    % per density and k under ``"changes"``."""
     by = _rows_by(rows)
     theta = next((f for f in fams if f.label == "Theta*"), None)
     imp = next((f for f in fams if f.label.startswith("improved Theta*")), None)
@@ -144,6 +145,7 @@ def goal_table(rows, fams: list[Family]) -> tuple[list[str], dict]:
              "| density | k | maps | direction changes % | length % | after RK4 length % | "
              "meets |", "|---|---|---|---|---|---|---|"]
     verdict: dict[float, Any] = {}
+    changes: dict[float, dict] = {}
     if theta is None or imp is None:
         return lines + ["", "(Theta* or improved Theta* configurations missing.)"], verdict
     for d in DENSITIES:
@@ -161,9 +163,12 @@ def goal_table(rows, fams: list[Family]) -> tuple[list[str], dict]:
                   and smooth[0] <= GOAL["rk4_length"])
             if ok and (best is None or turns[0] < best[1]):
                 best = (k, turns[0])
+            changes.setdefault(d, {})[k] = {"turns": turns[0], "length": length[0],
+                                            "rk4_length": smooth[0]}
             lines.append(f"| {d:.0%} | {k:g} | {n} | {_ci(turns, 1)} | {_ci(length)} | "
                          f"{_ci(smooth)} | {'yes' if ok else 'no'} |")
         verdict[d] = None if best is None else best[0]
+    verdict["changes"] = changes
     return lines, verdict
 
 
@@ -202,13 +207,32 @@ def _errorbar(ax, pts, **style):
             [max(p["length"][2] - p["length"][0], 0) for p in pts]]
     yerr = [[max(p["turns"][0] - p["turns"][1], 0) for p in pts],
             [max(p["turns"][2] - p["turns"][0], 0) for p in pts]]
+    style.setdefault("markersize", 6)
     ax.errorbar(xs, ys, xerr=np.nan_to_num(xerr), yerr=np.nan_to_num(yerr), capsize=2,
-                linewidth=1.3, markersize=6, **style)
+                linewidth=1.3, **style)
     return xs, ys
 
 
-def figure(rows, fams: list[Family], path: Path, maps: int, sampling_maps: int) -> Path:
-    """Draw the front (2 x 2 panels: raw / after RK4, one column per density)."""
+def _closest(goal_rows: dict, smoothed: bool) -> str:
+    """The shortfall line of a zoomed panel from one density's goal rows (k -> changes)."""
+    ks = [k for k in goal_rows if k > 0]
+    if not ks:
+        return ""
+    if smoothed:
+        k = min(ks, key=lambda k: goal_rows[k]["rk4_length"])
+        return (f"shortest after RK4 with k > 0: k = {k:g}, {goal_rows[k]['rk4_length']:+.2f} %"
+                f" against Theta* + RK4 (goal <= {GOAL['rk4_length']:+g} %)")
+    within = [k for k in ks if goal_rows[k]["length"] <= GOAL["length"]] or ks
+    k = min(within, key=lambda k: goal_rows[k]["turns"])
+    return (f"fewest turns within {GOAL['length']:+g} % length: k = {k:g}, "
+            f"{goal_rows[k]['turns']:+.1f} % turns at {goal_rows[k]['length']:+.2f} % length\n"
+            f"(goal {GOAL['turns']:+g} % turns)")
+
+
+def figure(rows, fams: list[Family], path: Path, maps: int, sampling_maps: int, *,
+           zoom: bool = False, goal_rows: dict | None = None) -> Path:
+    """Draw the front (2 x 2 panels: raw / after RK4, one column per density); ``zoom``: only
+    Theta* and improved Theta*, every k labelled, with the shortfall from ``goal_rows``."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -218,6 +242,8 @@ def figure(rows, fams: list[Family], path: Path, maps: int, sampling_maps: int) 
     from ..plotting import save_figure
 
     by = _rows_by(rows)
+    if zoom:
+        fams = [f for f in fams if "Theta" in f.label]
     fig, axes = plt.subplots(2, len(DENSITIES), figsize=(15, 12.5))
     for col, d in enumerate(DENSITIES):
         fam = f"random:20x20:{d:g}"
@@ -229,58 +255,70 @@ def figure(rows, fams: list[Family], path: Path, maps: int, sampling_maps: int) 
                 for name in f.planners:
                     raw = by.get((fam, name, RAW), [])
                     pts.append(_point(by.get((fam, name, RK4), []) if smoothed else raw, raw))
+                single = len(pts) == 1  # drawn on top: Theta* is improved Theta* at k = 0
                 xs, ys = _errorbar(ax, pts, color=f.color, marker=f.marker, label=f.label,
-                                   linestyle="-" if len(pts) > 1 else "none")
+                                   linestyle="none" if single else "-",
+                                   zorder=4 if single else 3, markersize=9 if single else 6)
                 if f.label == "Theta*":
                     theta_point = (xs[0], ys[0])
-                if len(pts) > 1 and "Theta" in f.label:  # label the new method's k values
-                    for x, y, k in zip(xs, ys, f.ks, strict=True):
+                if single:
+                    continue
+                labelled = f.ks if zoom else (f.ks[1], f.ks[-1])
+                for i, (x, y, k) in enumerate(zip(xs, ys, f.ks, strict=True)):
+                    if k in labelled and k > 0:
                         ax.annotate(f"k={k:g}", (x, y), textcoords="offset points",
-                                    xytext=(6, 4), fontsize=8, color=f.color)
-                elif len(pts) > 1:
-                    ax.annotate(f"k={f.ks[-1]:g}", (xs[-1], ys[-1]), textcoords="offset points",
-                                xytext=(6, -10), fontsize=8, color=f.color)
-            for name, color, marker in zip(SAMPLING_PLANNERS, ("0.35", "0.6"), ("P", "X"),
-                                           strict=True):
-                for pipe, fill in zip(SAMPLING_PIPELINES[:2], (True, False), strict=True):
-                    if smoothed and pipe != SAMPLING_PIPELINES[0]:
-                        continue
-                    rs = by.get((fam, name, pipe), [])
-                    src = by.get((fam, name, SAMPLING_PIPELINES[2]), []) if smoothed else rs
-                    label = (f"{name.upper().replace('STAR', '*')} + {pipe}"
-                             + (" + rk4" if smoothed else ""))
-                    _errorbar(ax, [_point(src, rs)], color=color, marker=marker,
-                              linestyle="none", label=label,
-                              markerfacecolor=color if fill else "white")
+                                    xytext=(6, 6 if i % 2 else -12), fontsize=8,
+                                    color=f.color)
+            if not zoom:
+                _sampling_points(ax, by, fam, smoothed)
             if theta_point is not None:  # the goal's region, anchored at Theta*
                 tx, ty = theta_point
                 gx = tx * (1 + GOAL["length"] / 100) if not smoothed else tx
                 gy = ty * (1 + GOAL["turns"] / 100)
                 (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
-                y0 = max(y0, 0.0)
+                y0 = max(min(y0, gy - 0.08 * (y1 - gy)), 0.0)
                 ax.add_patch(Rectangle((x0, y0), gx - x0, gy - y0, color="tab:green",
-                                       alpha=0.1, zorder=0, label="goal region (vs Theta*)"))
+                                       alpha=0.12, zorder=0, label="goal region (vs Theta*)"))
                 ax.plot([x0, gx, gx], [gy, gy, y0], color="tab:green", linestyle=":",
                         linewidth=1.2)
                 ax.set_xlim(x0, x1)
                 ax.set_ylim(y0, y1)
+            if zoom and goal_rows is not None and d in goal_rows:
+                ax.text(0.98, 0.97, _closest(goal_rows[d], smoothed), transform=ax.transAxes,
+                        ha="right", va="top", fontsize=9,
+                        bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.85})
             what = "after RK4 (x: smoothed length, y: raw path's turns)" if smoothed else \
                 "raw paths"
             ax.set_title(f"random {d:.0%}, 20 x 20, corner to corner: {what}", fontsize=11)
             ax.set_xlabel("path length [cells] (mean, 95 % CI)")
             ax.set_ylabel("direction changes (mean, 95 % CI)")
             ax.grid(alpha=0.3)
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    seen = dict(zip(labels, handles, strict=True))
-    h2, l2 = axes[1][0].get_legend_handles_labels()
-    for lab, h in zip(l2, h2, strict=True):
-        seen.setdefault(lab, h)
+    seen: dict = {}
+    for ax in (axes[0][0], axes[1][0]):
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            seen.setdefault(lab, h)
     fig.legend(list(seen.values()), list(seen), loc="lower center", ncol=4, fontsize=9,
                frameon=False)
-    fig.suptitle(f"Turns against length: {maps} maps per density for the grid searches, "
-                 f"{sampling_maps} for RRT* and PRM", fontsize=13)
+    what = "Theta* and improved Theta*" if zoom else "Turns against length"
+    fig.suptitle(f"{what}: {maps} maps per density for the grid searches"
+                 + ("" if zoom else f", {sampling_maps} for RRT* and PRM"), fontsize=13)
     fig.tight_layout(rect=(0, 0.08, 1, 0.97))
     return save_figure(fig, path)
+
+
+def _sampling_points(ax, by, fam: str, smoothed: bool) -> None:
+    """RRT* and PRM after OMPL's simplifiers (after reduceVertices + RK4 when smoothed)."""
+    for name, color, marker in zip(SAMPLING_PLANNERS, ("0.35", "0.6"), ("P", "X"),
+                                   strict=True):
+        for pipe, fill in zip(SAMPLING_PIPELINES[:2], (True, False), strict=True):
+            if smoothed and pipe != SAMPLING_PIPELINES[0]:
+                continue
+            rs = by.get((fam, name, pipe), [])
+            src = by.get((fam, name, SAMPLING_PIPELINES[2]), []) if smoothed else rs
+            label = (f"{name.upper().replace('STAR', '*')} + {pipe}"
+                     + (" + rk4" if smoothed else ""))
+            _errorbar(ax, [_point(src, rs)], color=color, marker=marker, linestyle="none",
+                      label=label, markerfacecolor=color if fill else "white")
 
 
 # -- driver ---------------------------------------------------------------------------------
@@ -343,6 +381,8 @@ def pareto(out_dir: str | Path, engine, *, maps: int = 500, sampling_maps: int =
                      config_dir=config_dir)
     png = figure(rows, fams, out / "pareto.png", maps, sampling_maps)
     goal_lines, verdict = goal_table(rows, fams)
+    figure(rows, fams, out / "pareto_thetastar.png", maps, sampling_maps, zoom=True,
+           goal_rows=verdict.pop("changes"))
     summary = []
     for d, k in verdict.items():
         summary.append(f"- {d:.0%}: " + (f"the goal is met, best at k = {k:g}." if k is not None
@@ -351,7 +391,9 @@ def pareto(out_dir: str | Path, engine, *, maps: int = 500, sampling_maps: int =
     text = "\n".join(["# Turns against length (improved-astar pareto)", "",
                       f"{maps} random 20 x 20 maps per density (20 %, 30 %), corner to corner; "
                       f"RRT* and PRM on the first {sampling_maps}, {time_limit:g} s, one "
-                      "seeded run each. Figure: pareto.png.", "", *summary, "",
+                      "seeded run each. Figures: pareto.png (every planner), "
+                      "pareto_thetastar.png (Theta* and improved Theta* only, with the goal's "
+                      "shortfall).", "", *summary, "",
                       *goal_lines, "", *front_table(rows, fams), ""])
     (out / "pareto.md").write_text(text, encoding="utf-8")
     if progress:
