@@ -48,6 +48,8 @@ def _label(method: str, mode: str, k: float, epsilon: float = DEFAULT_EPSILON) -
         return f"improved ({mode}, k={k:g}{bound})"
     if method == "improved-theta*":
         return f"improved Theta* (k={k:g})"
+    if method == "improved-visibility":
+        return f"improved visibility (k={k:g})"
     return {"astar": "basic A*", "theta*": "Theta*"}.get(method, method)
 
 

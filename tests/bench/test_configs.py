@@ -36,6 +36,9 @@ def test_every_shipped_planner_and_pipeline_loads():
     for k in ("0", "0.1", "0.25", "0.5", "1", "2", "5", "10"):
         c = planners[f"improved_thetastar_k{k}"]
         assert c.type == "grid" and c.params == {"method": "improved-theta*", "k": float(k)}
+    for k in ("0", "0.1", "0.25", "0.5", "1", "2"):
+        c = planners[f"improved_visibility_k{k}"]
+        assert c.params == {"method": "improved-visibility", "k": float(k)}
     assert {planners[n].planner for n in ("rrtstar", "prm", "rrtconnect")} == {
         "RRTstar", "PRM", "RRTConnect"}
     assert not planners["rrtstar"].deterministic and planners["astar"].deterministic

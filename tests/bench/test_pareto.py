@@ -28,6 +28,7 @@ def test_families_come_from_the_planner_files_in_order_of_k():
     theta = fams["improved Theta* (k sweep)"]
     assert theta.ks == (0, 0.1, 0.25, 0.5, 1, 2, 5, 10)
     assert theta.planners[0] == "improved_thetastar_k0"
+    assert fams["improved visibility, optimal (k sweep)"].ks == (0, 0.1, 0.25, 0.5, 1, 2)
 
 
 def _rows(planner, pipeline, values, field):
@@ -66,7 +67,7 @@ def test_one_map_end_to_end(tmp_path):
         shutil.copy(PLANNERS / "pipelines" / f"{name}.toml", config / "pipelines")
     text = pareto(tmp_path / "out", make_engine(0), maps=1, sampling_maps=0, progress=False,
                   config_dir=config)
-    for name in ("pareto.png", "pareto_thetastar.png"):
+    for name in ("pareto.png", "pareto_any_angle.png"):
         png = tmp_path / "out" / name
         assert png.stat().st_size > 50_000 and png.read_bytes()[:4] == b"\x89PNG"
     assert (tmp_path / "out" / "pareto.md").read_text() == text

@@ -7,7 +7,9 @@ these kernels in plain Python APIs and own validation; the kernels trust their i
   the 8 moves, heuristics, path traces;
 * :mod:`.heap`: the binary heaps of the open lists;
 * :mod:`.astar` (basic A*, jump point search), :mod:`.paper` (eq. 3-5 literally),
-  :mod:`.thetastar`, :mod:`.dijkstra` (landmark distance fields), :mod:`.lattice` (the
+  :mod:`.thetastar`, :mod:`.improved_thetastar` (Theta* with the angle-change penalty),
+  :mod:`.visibility` (the penalty solved exactly on the visibility graph of cell centres),
+  :mod:`.dijkstra` (landmark distance fields), :mod:`.lattice` (the
   heading lattice and its backward distance search; its layout in :mod:`.lattice_layout`,
   its lazy validity protocol in :mod:`.lattice_lazy`);
 * :mod:`.dispatch`: calling a compiled kernel without numba's per-call typing;

@@ -64,13 +64,15 @@ def families(configs) -> list[Family]:
         method = p.get("method", "improved")
         if method == "improved":
             groups[f"improved A*, {p.get('mode', 'exact')} mode"].append(c)
-        elif method in ("astar", "theta*", "improved-theta*"):
+        elif method in ("astar", "theta*", "improved-theta*", "improved-visibility"):
             groups[method].append(c)
     style = {"astar": ("basic A*", "tab:blue", "s"),
              "improved A*, paper mode": ("improved A*, paper mode (k sweep)", "tab:orange", "v"),
              "improved A*, exact mode": ("improved A*, exact mode (k sweep)", "tab:red", "^"),
              "theta*": ("Theta*", "tab:green", "D"),
-             "improved-theta*": ("improved Theta* (k sweep)", "tab:purple", "o")}
+             "improved-theta*": ("improved Theta* (k sweep)", "tab:purple", "o"),
+             "improved-visibility": ("improved visibility, optimal (k sweep)", "tab:brown",
+                                     "*")}
     out = []
     for key, (label, color, marker) in style.items():
         cs = groups.get(key, [])
@@ -131,23 +133,24 @@ def _ci(t: tuple[float, float, float], digits: int = 2) -> str:
     return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
 
-def goal_table(rows, fams: list[Family]) -> tuple[list[str], dict]:
-    """Improved Theta* at each k against Theta*, paired per map: the markdown lines and, per
-    density, the best k that meets the goal (None when none does), with the mean changes in
-    % per density and k under ``"changes"``."""
+def goal_table(rows, fams: list[Family], family: str = "improved Theta*"
+               ) -> tuple[list[str], dict]:
+    """The family whose label starts with ``family``, at each k, against Theta*, paired per
+    map: the markdown lines and, per density, the best k that meets the goal (None when none
+    does), with the mean changes in % per density and k under ``"changes"``."""
     by = _rows_by(rows)
     theta = next((f for f in fams if f.label == "Theta*"), None)
-    imp = next((f for f in fams if f.label.startswith("improved Theta*")), None)
-    lines = ["## Goal: improved Theta* against Theta* (paired per map)", "",
+    imp = next((f for f in fams if f.label.startswith(family)), None)
+    lines = [f"## Goal: {family} against Theta* (paired per map)", "",
              f"Goal: direction changes <= {GOAL['turns']:+g} %, length <= {GOAL['length']:+g} %,"
              f" length after RK4 <= {GOAL['rk4_length']:+g} % (each change in % of Theta*'s "
              "mean, 95 % interval of the paired differences; the goal counts the means).", "",
              "| density | k | maps | direction changes % | length % | after RK4 length % | "
              "meets |", "|---|---|---|---|---|---|---|"]
-    verdict: dict[float, Any] = {}
     changes: dict[float, dict] = {}
+    verdict: dict[Any, Any] = {"changes": changes}
     if theta is None or imp is None:
-        return lines + ["", "(Theta* or improved Theta* configurations missing.)"], verdict
+        return lines + ["", f"(Theta* or {family} configurations missing.)"], verdict
     for d in DENSITIES:
         fam = f"random:20x20:{d:g}"
         base = {p: by.get((fam, theta.planners[0], p), []) for p in (RAW, RK4)}
@@ -168,7 +171,6 @@ def goal_table(rows, fams: list[Family]) -> tuple[list[str], dict]:
             lines.append(f"| {d:.0%} | {k:g} | {n} | {_ci(turns, 1)} | {_ci(length)} | "
                          f"{_ci(smooth)} | {'yes' if ok else 'no'} |")
         verdict[d] = None if best is None else best[0]
-    verdict["changes"] = changes
     return lines, verdict
 
 
@@ -214,19 +216,25 @@ def _errorbar(ax, pts, **style):
 
 
 def _closest(goal_rows: dict, smoothed: bool) -> str:
-    """The shortfall line of a zoomed panel from one density's goal rows (k -> changes)."""
-    ks = [k for k in goal_rows if k > 0]
-    if not ks:
-        return ""
-    if smoothed:
-        k = min(ks, key=lambda k: goal_rows[k]["rk4_length"])
-        return (f"shortest after RK4 with k > 0: k = {k:g}, {goal_rows[k]['rk4_length']:+.2f} %"
-                f" against Theta* + RK4 (goal <= {GOAL['rk4_length']:+g} %)")
-    within = [k for k in ks if goal_rows[k]["length"] <= GOAL["length"]] or ks
-    k = min(within, key=lambda k: goal_rows[k]["turns"])
-    return (f"fewest turns within {GOAL['length']:+g} % length: k = {k:g}, "
-            f"{goal_rows[k]['turns']:+.1f} % turns at {goal_rows[k]['length']:+.2f} % length\n"
-            f"(goal {GOAL['turns']:+g} % turns)")
+    """The shortfall lines of a zoomed panel from one density's goal rows (family -> k ->
+    changes against Theta*)."""
+    lines = []
+    for family, by_k in goal_rows.items():
+        ks = [k for k in by_k if k > 0] if family.startswith("improved Theta") else list(by_k)
+        if not ks:
+            continue
+        if smoothed:
+            k = min(ks, key=lambda k: by_k[k]["rk4_length"])
+            lines.append(f"{family}, shortest after RK4: k = {k:g}, "
+                         f"{by_k[k]['rk4_length']:+.2f} % length")
+            continue
+        within = [k for k in ks if by_k[k]["length"] <= GOAL["length"]] or ks
+        k = min(within, key=lambda k: by_k[k]["turns"])
+        lines.append(f"{family}, fewest turns within {GOAL['length']:+g} % length: k = {k:g},"
+                     f"\n    {by_k[k]['turns']:+.1f} % turns at {by_k[k]['length']:+.2f} % length")
+    goal = (f"goal: after RK4 <= {GOAL['rk4_length']:+g} % (vs Theta* + RK4)" if smoothed else
+            f"goal: {GOAL['turns']:+g} % turns at <= {GOAL['length']:+g} % length (vs Theta*)")
+    return "\n".join(lines + [goal])
 
 
 def figure(rows, fams: list[Family], path: Path, maps: int, sampling_maps: int, *,
@@ -243,8 +251,8 @@ def figure(rows, fams: list[Family], path: Path, maps: int, sampling_maps: int, 
 
     by = _rows_by(rows)
     if zoom:
-        fams = [f for f in fams if "Theta" in f.label]
-    fig, axes = plt.subplots(2, len(DENSITIES), figsize=(15, 12.5))
+        fams = [f for f in fams if "Theta" in f.label or "visibility" in f.label]
+    fig, axes = plt.subplots(2, len(DENSITIES), figsize=(15, 15 if zoom else 12.5))
     for col, d in enumerate(DENSITIES):
         fam = f"random:20x20:{d:g}"
         for row, smoothed in enumerate((False, True)):
@@ -263,9 +271,9 @@ def figure(rows, fams: list[Family], path: Path, maps: int, sampling_maps: int, 
                     theta_point = (xs[0], ys[0])
                 if single:
                     continue
-                labelled = f.ks if zoom else (f.ks[1], f.ks[-1])
+                labelled = f.ks if zoom else (f.ks[0], f.ks[-1])
                 for i, (x, y, k) in enumerate(zip(xs, ys, f.ks, strict=True)):
-                    if k in labelled and k > 0:
+                    if k in labelled and (k > 0 or "visibility" in f.label):
                         ax.annotate(f"k={k:g}", (x, y), textcoords="offset points",
                                     xytext=(6, 6 if i % 2 else -12), fontsize=8,
                                     color=f.color)
@@ -284,8 +292,8 @@ def figure(rows, fams: list[Family], path: Path, maps: int, sampling_maps: int, 
                 ax.set_xlim(x0, x1)
                 ax.set_ylim(y0, y1)
             if zoom and goal_rows is not None and d in goal_rows:
-                ax.text(0.98, 0.97, _closest(goal_rows[d], smoothed), transform=ax.transAxes,
-                        ha="right", va="top", fontsize=9,
+                ax.text(0.0, -0.13, _closest(goal_rows[d], smoothed), transform=ax.transAxes,
+                        ha="left", va="top", fontsize=9,
                         bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.85})
             what = "after RK4 (x: smoothed length, y: raw path's turns)" if smoothed else \
                 "raw paths"
@@ -299,7 +307,7 @@ def figure(rows, fams: list[Family], path: Path, maps: int, sampling_maps: int, 
             seen.setdefault(lab, h)
     fig.legend(list(seen.values()), list(seen), loc="lower center", ncol=4, fontsize=9,
                frameon=False)
-    what = "Theta* and improved Theta*" if zoom else "Turns against length"
+    what = "The any-angle searches" if zoom else "Turns against length"
     fig.suptitle(f"{what}: {maps} maps per density for the grid searches"
                  + ("" if zoom else f", {sampling_maps} for RRT* and PRM"), fontsize=13)
     fig.tight_layout(rect=(0, 0.08, 1, 0.97))
@@ -380,19 +388,24 @@ def pareto(out_dir: str | Path, engine, *, maps: int = 500, sampling_maps: int =
                      SAMPLING_PIPELINES, engine, time_limit=time_limit, progress=progress,
                      config_dir=config_dir)
     png = figure(rows, fams, out / "pareto.png", maps, sampling_maps)
-    goal_lines, verdict = goal_table(rows, fams)
-    figure(rows, fams, out / "pareto_thetastar.png", maps, sampling_maps, zoom=True,
-           goal_rows=verdict.pop("changes"))
-    summary = []
-    for d, k in verdict.items():
-        summary.append(f"- {d:.0%}: " + (f"the goal is met, best at k = {k:g}." if k is not None
-                                         else "no k of the sweep meets the goal (see the "
-                                              "table for by how much each falls short)."))
+    goal_lines, summary, changes = [], [], {}
+    for family in ("improved Theta*", "improved visibility"):
+        lines, verdict = goal_table(rows, fams, family)
+        goal_lines += lines + [""]
+        for d, by_k in verdict.pop("changes").items():
+            changes.setdefault(d, {})[family] = by_k
+        for d, k in verdict.items():
+            summary.append(f"- {family}, {d:.0%}: " + (
+                f"the goal is met, best at k = {k:g}." if k is not None else
+                "no k of the sweep meets the goal (see the table for by how much each falls "
+                "short)."))
+    figure(rows, fams, out / "pareto_any_angle.png", maps, sampling_maps, zoom=True,
+           goal_rows=changes)
     text = "\n".join(["# Turns against length (improved-astar pareto)", "",
                       f"{maps} random 20 x 20 maps per density (20 %, 30 %), corner to corner; "
                       f"RRT* and PRM on the first {sampling_maps}, {time_limit:g} s, one "
                       "seeded run each. Figures: pareto.png (every planner), "
-                      "pareto_thetastar.png (Theta* and improved Theta* only, with the goal's "
+                      "pareto_any_angle.png (the any-angle searches only, with the goal's "
                       "shortfall).", "", *summary, "",
                       *goal_lines, "", *front_table(rows, fams), ""])
     (out / "pareto.md").write_text(text, encoding="utf-8")

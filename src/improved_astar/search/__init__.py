@@ -1,10 +1,12 @@
 """Grid search: basic A*, the improved A* of the paper (paper and exact modes), Theta*, the
+penalty on any-angle paths (improved Theta*, and solved exactly on the visibility graph), the
 heading lattice the OMPL planner searches, and landmarks for repeated queries.
 
 :func:`plan` (:mod:`.plan`) is the front end, :func:`plan_anytime` (:mod:`.anytime`) its
 anytime exact mode; :mod:`.options` declares its options once;
 :mod:`.costs` holds eq. 5 and the turn tables built from it; one module per search
-(:mod:`.astar`, :mod:`.paper`, :mod:`.thetastar`, :mod:`.lattice`) wraps its compiled kernel;
+(:mod:`.astar`, :mod:`.paper`, :mod:`.thetastar`, :mod:`.improved_thetastar`,
+:mod:`.visibility`, :mod:`.lattice`) wraps its compiled kernel;
 :mod:`.landmarks` builds the differential heuristic; :mod:`.moves` and :mod:`.padded` are the
 geometry they share.
 """

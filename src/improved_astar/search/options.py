@@ -47,12 +47,15 @@ MAX_EPSILON = 1000.0
 class Method(Option):
     """``astar``: basic A* (eq. 1-2); ``improved``: the angle-change penalty (eq. 3-5);
     ``theta*``: any-angle Theta*; ``improved-theta*``: Theta* with the angle-change penalty
-    at each vertex of its any-angle path (beyond the paper)."""
+    at each vertex of its any-angle path; ``improved-visibility``: the same objective solved
+    exactly on the visibility graph of cell centres, for small maps (both beyond the
+    paper)."""
 
     ASTAR = "astar"
     IMPROVED = "improved"
     THETA_STAR = "theta*"
     IMPROVED_THETA_STAR = "improved-theta*"
+    IMPROVED_VISIBILITY = "improved-visibility"
 
 
 class Mode(Option):
@@ -117,15 +120,15 @@ class SearchOptions:
     method : Method
         Which search (default ``improved``).
     k : float
-        Penalty scale for ``improved`` and ``improved-theta*`` (in ``[0, MAX_K]``; default
-        :data:`DEFAULT_K`); ignored otherwise.
+        Penalty scale for ``improved``, ``improved-theta*`` and ``improved-visibility`` (in
+        ``[0, MAX_K]``; default :data:`DEFAULT_K`); ignored otherwise.
     mode : Mode
         For ``improved``: ``exact`` (default) or ``paper``; ignored otherwise.
     diagonal : Diagonal
         The diagonal rule (default ``no-corner-cutting``).
     heuristic : Heuristic
-        For ``astar`` and paper mode (default ``octile``); exact mode and the Theta*s use
-        their own, and ``landmarks`` is refused for them.
+        For ``astar`` and paper mode (default ``octile``); the other searches use their own,
+        and ``landmarks`` is refused for them.
     epsilon : float
         Exact mode's suboptimality bound in ``[1, MAX_EPSILON]`` (default 1: optimal): a
         weighted A* (the heuristic times epsilon, no state expanded twice) returns a path

@@ -17,6 +17,9 @@
     Theta* with the angle-change penalty at each vertex of its any-angle path
     (:mod:`.improved_thetastar`): the same J as exact mode over real heading changes, found
     heuristically; Theta* itself at ``k = 0``.
+``method="improved-visibility"``
+    The same J solved exactly on the visibility graph of cell centres (:mod:`.visibility`),
+    for maps of at most ``MAX_VISIBILITY_CELLS`` free cells.
 
 Bad input raises :class:`~improved_astar.errors.PlanningError` (its subclasses
 ``ParameterError``, ``InvalidStart``, ``InvalidGoal``); an unreachable goal returns
@@ -41,6 +44,7 @@ from .options import Diagonal, Heuristic, Method, Mode, SearchOptions
 from .padded import cells_of, flat_index, padded_free
 from .paper import paper_astar
 from .thetastar import theta_star
+from .visibility import visibility_search
 
 __all__ = ["PlanResult", "plan"]
 
@@ -65,7 +69,8 @@ class PlanResult:
         Euclidean length of ``path``, cells (inf if not found).
     cost : float
         What the method minimised: the path length for astar, Theta* and paper mode, the
-        objective J for exact mode and improved Theta* (inf if not found).
+        objective J for exact mode, improved Theta* and improved-visibility (inf if not
+        found).
     expansions : int
         Nodes closed: lattice states for exact mode (without the backward distance search),
         jump points for astar without corner cutting.
@@ -173,7 +178,8 @@ def plan(
     method, k, mode, diagonal, heuristic, epsilon
         See :class:`~improved_astar.search.options.SearchOptions`: ``astar``, ``improved``
         (the paper's k = 2 by default; ``mode`` ``exact`` or ``paper``), ``theta*`` or
-        ``improved-theta*`` (Theta* with the penalty, scaled by ``k``);
+        ``improved-theta*`` (Theta* with the penalty, scaled by ``k``) or
+        ``improved-visibility`` (the same, optimal, for small maps);
         the diagonal rule; ``octile``, ``euclidean`` or ``landmarks`` (astar and paper mode:
         a per-map differential heuristic built on first use, for maps queried many times);
         exact mode's suboptimality bound (J at most epsilon times the optimum).
@@ -226,6 +232,9 @@ def plan(
     elif opts.method is Method.IMPROVED_THETA_STAR:
         idx, cost, expansions = improved_theta_star(flat, wp, s_idx, g_idx, corner_cutting=cut,
                                                     k=opts.k)
+    elif opts.method is Method.IMPROVED_VISIBILITY:
+        idx, cost, expansions = visibility_search(flat, wp, s_idx, g_idx, corner_cutting=cut,
+                                                  k=opts.k)
     else:
         idx, cost, expansions = paper_astar(flat, wp, s_idx, g_idx, corner_cutting=cut,
                                             heuristic=hcode, k=opts.k, landmarks=lm,
