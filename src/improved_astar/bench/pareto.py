@@ -271,7 +271,9 @@ def figure(rows, fams: list[Family], path: Path, maps: int, sampling_maps: int, 
                     theta_point = (xs[0], ys[0])
                 if single:
                     continue
-                labelled = f.ks if zoom else (f.ks[0], f.ks[-1])
+                # k = 0 is a point of its own only for the visibility search (it is Theta* for
+                # improved Theta*, basic A* for the grid modes)
+                labelled = f.ks if zoom else (f.ks[0], f.ks[1], f.ks[-1])
                 for i, (x, y, k) in enumerate(zip(xs, ys, f.ks, strict=True)):
                     if k in labelled and (k > 0 or "visibility" in f.label):
                         ax.annotate(f"k={k:g}", (x, y), textcoords="offset points",
