@@ -6,8 +6,11 @@ equal angle; one bin: the cell alone). Its parent is an earlier state whose cell
 of sight (:func:`~improved_astar._kernels.thetastar.line_of_sight`): with ``k > 0`` the
 cheapest of the expanded state and its ancestors up the chain while in sight, with ``k = 0``
 Theta*'s rule (the expanded state's parent when in sight, else the state). Its g is the
-path's length plus ``k * penalty(cos)`` for the real heading change at each vertex before it
+path's length plus ``k * shifted_angle_cost(cos)`` (eq. 5 shifted, from its one home
+:mod:`improved_astar.search.costs`) for the real heading change at each vertex before it
 (the bins only decide which alternatives a cell keeps; the penalty sees the real segments).
+numba's cache does not see edits of that function: after changing it, delete this module's
+``__pycache__`` entries.
 With ``k = 0`` and one bin every step is Theta*'s.
 """
 
@@ -16,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..search.costs import shifted_angle_cost
 from .grid import CLOSED, DX8, DY8, INF, OPEN, UNSEEN, diag_ok, euclidean, trace
 from .heap import pop, push
 from .thetastar import line_of_sight
@@ -31,9 +35,10 @@ def heading_bin(dx, dy, headings):
 
 
 @njit(cache=True, inline="always")
-def turn_cost(parent, wp, headings, k, penalty, src, ux, uy):
-    """``k * penalty(cos)`` of the heading change at state ``src``'s cell for a segment from
-    there to cell (ux, uy); 0 at the start (no heading yet) and exactly 0 straight on."""
+def turn_cost(parent, wp, headings, k, src, ux, uy):
+    """``k * shifted_angle_cost(cos)`` of the heading change at state ``src``'s cell for a
+    segment from there to cell (ux, uy); 0 at the start (no heading yet) and exactly 0
+    straight on."""
     pp = parent[src]
     if pp < 0 or k == 0.0:
         return 0.0
@@ -49,15 +54,13 @@ def turn_cost(parent, wp, headings, k, penalty, src, ux, uy):
     if ax * by - ay * bx == 0 and dot > 0:
         return 0.0
     cos = dot / np.sqrt(float(ax * ax + ay * ay) * float(bx * bx + by * by))
-    return k * penalty(cos)
+    return k * shifted_angle_cost(cos)
 
 
 @njit(cache=True)
-def improved_theta_star(free, wp, start, goal, corner_cutting, k, headings, penalty):
-    """Theta* over (cell, heading bin) states with ``k * penalty(cos)`` added at each vertex.
-
-    ``penalty`` is a compiled scalar function of the cosine of a heading change (the shifted
-    eq. 5). Returns ``(waypoint_flat_indices, cost, expansions)``: consecutive waypoints are
+def improved_theta_star(free, wp, start, goal, corner_cutting, k, headings):
+    """Theta* over (cell, heading bin) states with the shifted eq. 5 times ``k`` added at each
+    vertex. Returns ``(waypoint_flat_indices, cost, expansions)``: consecutive waypoints are
     in line of sight; ``cost`` is length + the penalties of the returned path.
     """
     n = free.shape[0]
@@ -110,7 +113,7 @@ def improved_theta_star(free, wp, start, goal, corner_cutting, k, headings, pena
             ddx = DX8[m]
             ddy = DY8[m]
             ng = g[s] + np.sqrt(float(ddx * ddx + ddy * ddy)) + turn_cost(
-                parent, wp, hd, k, penalty, s, ux, uy)
+                parent, wp, hd, k, s, ux, uy)
             c = ps
             while c >= 0:
                 p = c // hd
@@ -119,7 +122,7 @@ def improved_theta_star(free, wp, start, goal, corner_cutting, k, headings, pena
                 ex = ux - p % wp
                 ey = uy - p // wp
                 cand = g[c] + np.sqrt(float(ex * ex + ey * ey)) + turn_cost(
-                    parent, wp, hd, k, penalty, c, ux, uy)
+                    parent, wp, hd, k, c, ux, uy)
                 if cand <= ng or k == 0.0:
                     ng = cand
                     src = c

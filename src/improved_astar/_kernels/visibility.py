@@ -4,9 +4,10 @@ of :mod:`improved_astar.search.visibility`).
 Vertices are the free cell centres; an edge joins two vertices in line of sight
 (:func:`~improved_astar._kernels.thetastar.line_of_sight`). A state is a directed edge
 (previous vertex, vertex), the start has no previous vertex; moving on to w costs
-``|v w| + k * penalty(cos)`` of the heading change at v. A* with the Euclidean distance to
-the goal (consistent: every edge costs at least its length), so the first goal state popped is
-optimal.
+``|v w| + k * shifted_angle_cost(cos)`` of the heading change at v (eq. 5 shifted, from its
+one home :mod:`improved_astar.search.costs`; numba's cache does not see edits of it). A* with
+the Euclidean distance to the goal (consistent: every edge costs at least its length), so the
+first goal state popped is optimal.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..search.costs import shifted_angle_cost
 from .heap import pop, push
 from .thetastar import line_of_sight
 
@@ -44,7 +46,7 @@ def visibility_graph(free, wp, verts, corner_cutting):
 
 
 @njit(cache=True)
-def visibility_astar(free, wp, start, goal, corner_cutting, k, penalty):
+def visibility_astar(free, wp, start, goal, corner_cutting, k):
     """Optimal J over polylines through free cell centres in line of sight.
 
     Returns ``(waypoint_flat_indices, J, expansions)`` (empty, inf when unreachable).
@@ -104,7 +106,7 @@ def visibility_astar(free, wp, start, goal, corner_cutting, k, penalty):
                 ay = ys[v] - ys[p]
                 dot = ax * bx + ay * by
                 if not (ax * by - ay * bx == 0 and dot > 0):  # exactly 0 straight on
-                    ng += k * penalty(dot / np.sqrt(float(ax * ax + ay * ay)
+                    ng += k * shifted_angle_cost(dot / np.sqrt(float(ax * ax + ay * ay)
                                                     * float(bx * bx + by * by)))
             if ng < g[nxt]:
                 g[nxt] = ng

@@ -39,7 +39,7 @@ _angle_cost_array = np.vectorize(_angle_cost, otypes=[float])
 def shifted_angle_cost(cos_theta: float) -> float:
     """Eq. 5 shifted so that going straight on costs 0: ``angle_cost(cos) - angle_cost(1)``
     (0 at ``cos = 1``, 1.264 at 90 degrees, 2.264 for a reversal); ``cos`` is clipped to
-    [-1, 1]. A compiled scalar function: the any-angle kernel takes it as an argument.
+    [-1, 1]. A compiled scalar function: the any-angle kernels call it.
 
     Examples
     --------

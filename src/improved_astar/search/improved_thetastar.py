@@ -43,7 +43,6 @@ from __future__ import annotations
 import numpy as np
 
 from .._kernels.improved_thetastar import improved_theta_star as _kernel
-from .costs import shifted_angle_cost
 
 __all__ = ["HEADING_BINS", "improved_theta_star"]
 
@@ -79,5 +78,4 @@ def improved_theta_star(free: np.ndarray, row_width: int, start: int, goal: int,
         sight, not necessarily adjacent; ``(empty, inf, expansions)`` without a path.
     """
     bins = HEADING_BINS if k > 0 else 1
-    return _kernel(free, row_width, start, goal, corner_cutting, float(k), bins,
-                   shifted_angle_cost)
+    return _kernel(free, row_width, start, goal, corner_cutting, float(k), bins)

@@ -25,7 +25,6 @@ import numpy as np
 
 from .._kernels.visibility import visibility_astar
 from ..errors import ParameterError
-from .costs import shifted_angle_cost
 
 __all__ = ["MAX_VISIBILITY_CELLS", "visibility_search"]
 
@@ -68,7 +67,7 @@ def visibility_search(free: np.ndarray, row_width: int, start: int, goal: int, *
                              f"{MAX_VISIBILITY_CELLS} free cells (this one has {cells}); use "
                              f"'improved-theta*' on larger maps")
     idx, cost, expansions = visibility_astar(free, row_width, start, goal, corner_cutting,
-                                             float(k), shifted_angle_cost)
+                                             float(k))
     return _without_collinear(idx, row_width), cost, expansions
 
 
