@@ -6,10 +6,12 @@ Everything runs as ordinary bench sweeps (``<out>/grid/`` and ``<out>/sampling/`
 Planner Arena database, CSV), so an interrupted run resumes. The planner families are read
 from the planner configurations (``planners/``) by their parameters, not listed here: basic
 A* (``astar``), paper and exact mode of the improved A* (each configuration of
-``improved.toml``), Theta* (``thetastar``) and improved Theta* (``improved_thetastar.toml``).
-Then ``pareto.png`` (mean direction changes against mean length, 95 % t-intervals on both,
-one panel per density, raw paths above and RK4-smoothed below) and ``pareto.md`` (the same
-numbers, and the goal check of improved Theta* against Theta*, paired per map).
+``improved.toml``), Theta* (``thetastar``), improved Theta* (``improved_thetastar.toml``) and
+the exact visibility search (``improved_visibility.toml``). Then ``pareto.png`` (mean direction
+changes against mean length, 95 % t-intervals on both, one panel per density, raw paths above
+and RK4-smoothed below), ``pareto_any_angle.png`` (the any-angle searches alone, with the
+goal's shortfall) and ``pareto.md`` (the same numbers, and the goal check of both penalised
+any-angle searches against Theta*, paired per map).
 
 A smoothed curve has no discrete turns (every sample point turns a little), so the lower
 panels keep the *raw* path's direction changes on the y axis and move each point to its
