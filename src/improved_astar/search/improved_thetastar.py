@@ -6,8 +6,9 @@ The objective is exact mode's, over any-angle headings::
     J = length + k * sum over the path's vertices of (angleCost(cos theta) - angleCost(1))
 
 with theta the real heading change between the two segments meeting at a vertex (eq. 4 for
-those segments, eq. 5 shifted so that going straight on costs 0, :func:`~.costs.
-shifted_angle_cost`; the start and the goal have no turn). What is exact and what is not:
+those segments, eq. 5 shifted so that going straight on costs 0,
+:func:`~.costs.shifted_angle_cost`; the start and the goal have no turn). What is exact and
+what is not:
 
 * **exact**: the cost of the returned path *is* its J (the penalty is computed from the real
   segment directions, not from a discretisation), every segment is in line of sight (it
