@@ -1,6 +1,6 @@
 """The grid searches of :func:`improved_astar.search.plan` as an ``ompl.base.Planner``, so basic
-A*, improved A* (paper or exact mode) and Theta* run through ``ompl.tools.Benchmark`` beside
-OMPL's planners and land in the same log.
+A*, improved A* (paper or exact mode), Theta*, improved Theta* and the visibility search run
+through ``ompl.tools.Benchmark`` beside OMPL's planners and land in the same log.
 
 A point robot on the occupancy grid: the start and goal states are snapped to their cells, the
 path is the search's cell-centre (or any-angle) polyline in world coordinates. ``plan`` runs to
