@@ -29,6 +29,14 @@ def test_families_come_from_the_planner_files_in_order_of_k():
     assert theta.ks == (0, 0.1, 0.25, 0.5, 1, 2, 5, 10)
     assert theta.planners[0] == "improved_thetastar_k0"
     assert fams["improved visibility, optimal (k sweep)"].ks == (0, 0.1, 0.25, 0.5, 1, 2)
+    # a grid method this module does not name (another issue's) still gets its family
+    from improved_astar.bench.configs import PlannerConfig
+
+    extra = [PlannerConfig(f"new_k{k}", "grid", {"method": "astar", "k": k}) for k in (1, 0)]
+    new = families([*load_planners(PLANNERS), PlannerConfig("tb", "grid",
+                                                            {"method": "textbook"})])
+    assert [f.planners for f in new if f.label == "textbook"] == [("tb",)]
+    assert families(extra) == []  # basic A*: only its default configuration
 
 
 def _rows(planner, pipeline, values, field):

@@ -57,7 +57,9 @@ class Family:
 
 
 def families(configs) -> list[Family]:
-    """The figure's families from planner configurations (``configs``: PlannerConfig list)."""
+    """The figure's families from planner configurations (``configs``: PlannerConfig list):
+    one per grid method (per mode for ``improved``), its configurations in order of k; basic
+    A* and Theta* by their default configurations (``astar``, ``thetastar``) only."""
     groups: dict[str, list] = defaultdict(list)
     for c in configs:
         if c.type != "grid":
@@ -66,7 +68,7 @@ def families(configs) -> list[Family]:
         method = p.get("method", "improved")
         if method == "improved":
             groups[f"improved A*, {p.get('mode', 'exact')} mode"].append(c)
-        elif method in ("astar", "theta*", "improved-theta*", "improved-visibility"):
+        else:
             groups[method].append(c)
     style = {"astar": ("basic A*", "tab:blue", "s"),
              "improved A*, paper mode": ("improved A*, paper mode (k sweep)", "tab:orange", "v"),
@@ -75,6 +77,11 @@ def families(configs) -> list[Family]:
              "improved-theta*": ("improved Theta* (k sweep)", "tab:purple", "o"),
              "improved-visibility": ("improved visibility, optimal (k sweep)", "tab:brown",
                                      "*")}
+    spare = iter(zip(("tab:cyan", "tab:olive", "tab:pink", "tab:gray", "black"), "hp<>8"))
+    for key in groups:  # a method of the configurations this module does not know yet
+        if key not in style:
+            color, marker = next(spare, ("black", "."))
+            style[key] = (f"{key} (k sweep)" if len(groups[key]) > 1 else key, color, marker)
     out = []
     for key, (label, color, marker) in style.items():
         cs = groups.get(key, [])
