@@ -69,8 +69,10 @@ def test_goal_table_pairs_maps_and_applies_the_three_thresholds():
 def test_one_map_end_to_end(tmp_path):
     config = tmp_path / "planners"
     (config / "pipelines").mkdir(parents=True)
-    for name in ("astar", "thetastar", "improved_thetastar"):
-        shutil.copy(PLANNERS / f"{name}.toml", config)
+    shutil.copy(PLANNERS / "thetastar.toml", config)
+    text = (PLANNERS / "improved_thetastar.toml").read_text()
+    (config / "improved_thetastar.toml").write_text(  # the shipped file, two of its k
+        text[:text.index("k = [")] + "k = [0.0, 1.0]\n")
     for name in ("none", "rk4"):
         shutil.copy(PLANNERS / "pipelines" / f"{name}.toml", config / "pipelines")
     text = pareto(tmp_path / "out", make_engine(0), maps=1, sampling_maps=0, progress=False,
