@@ -1,9 +1,9 @@
 """The ``improved-astar`` console script.
 
 Subcommands: ``plan`` (one problem on a map file), ``demo`` (the paper's four maps, basic vs
-improved A*), ``bench`` (comparative sweeps in OMPL's benchmark format) and ``reproduce``
-(the paper's experiments). Errors print one line to stderr and exit with status 2; no
-tracebacks.
+improved A*), ``bench`` (comparative sweeps in OMPL's benchmark format), ``reproduce``
+(the paper's experiments) and ``pareto`` (the turns-length front of every search). Errors
+print one line to stderr and exit with status 2; no tracebacks.
 """
 
 from __future__ import annotations
@@ -46,7 +46,11 @@ def _label(method: str, mode: str, k: float, epsilon: float = DEFAULT_EPSILON) -
     if method == "improved":
         bound = f", epsilon={epsilon:g}" if mode == "exact" and epsilon != DEFAULT_EPSILON else ""
         return f"improved ({mode}, k={k:g}{bound})"
-    return {"astar": "basic A*", "theta*": "Theta*"}[method]
+    if method == "improved-theta*":
+        return f"improved Theta* (k={k:g})"
+    if method == "improved-visibility":
+        return f"improved visibility (k={k:g})"
+    return {"astar": "basic A*", "theta*": "Theta*"}.get(method, method)
 
 
 def _run_methods(grid: GridMap, start, goal, args) -> tuple[list[tuple[str, PlanResult]],
@@ -313,6 +317,12 @@ def build_parser() -> argparse.ArgumentParser:
                                          "plus 500 random maps per density with CIs")
     add_reproduce_arguments(r)
     r.set_defaults(func=run_reproduce)
+    from .bench.pareto import add_pareto_arguments, run_pareto
+
+    f = sub.add_parser("pareto", help="turns against length over 500 random maps per density: "
+                                      "every grid search and k sweep, raw and after RK4")
+    add_pareto_arguments(f)
+    f.set_defaults(func=run_pareto)
     return parser
 
 
