@@ -9,9 +9,26 @@ figures: start bottom-left (0, 0), goal top-right (19, 19), y up as in map_serve
   Both are sized so that basic A* has the paper's length and node count (29.21 / 24 and
   37.56 / 34).
 * random20 / random30: exactly 20 % / 30 % of the cells blocked (start and goal kept free),
-  from a seeded generator; the seed is the first in 0..999 whose map connects start and goal
-  and whose basic A* length is closest to the paper's (29.21 and 30.38). The chosen seeds
-  are written into the YAML as a comment.
+  from a seeded generator (:func:`random_occupancy`). The chosen seeds are written into the
+  YAML as a comment.
+
+  - random20 (Table 2): the first seed in 0..999 whose map connects start and goal and whose
+    basic A* length is closest to the paper's 29.21.
+  - random30 (Table 1): the first seed in 0..SEEDS_TRIED-1 whose k = 0 row matches the whole
+    of the paper's k = 0 row: length 30.38 (= 13 sqrt(2) + 12, 25 steps), 24 path nodes in
+    Table 1's convention (the cells without start and goal: 26 cells) and 13 inflection
+    points, for every search that row of our Table 1 shows at k = 0: basic A* (jump point
+    search), textbook A* (every cell a state), improved A* k = 0 in paper mode (Euclidean
+    heuristic, eq. 2, as the paper) and in exact mode. The paper's k = 0 is its basic A*; we
+    have four searches that are all "k = 0", and they return different equally short paths,
+    so the rule asks all four to be the paper's. Diagonal rule: no corner cutting (a diagonal
+    step needs both cells beside it free, the MovingAI rule and our default); an inflection
+    point is a path vertex where the move direction changes (``metrics.inflection_points``).
+    Only k = 0 is used to choose: the paper's rows for k > 0 are what the reproduction
+    compares against, not a criterion. :func:`table1_seed_scan` reports how many seeds
+    were tried and how many matched (last run: 20,000 seeds tried, 60 with length 30.38, 9
+    of those with basic A*'s 26 cells and 13 inflection points, 2 with all four searches
+    matching: 13656 and 15751; the first, 13656, is the map).
 
 Run: ``python examples/maps/make_paper_maps.py`` (deterministic; rewrites the files).
 """
@@ -42,17 +59,74 @@ def narrow_channel() -> np.ndarray:
     return occ
 
 
-def random_map(density: float, target_length: float) -> tuple[np.ndarray, int]:
+#: Table 1's k = 0 row in the paper: length, path nodes without start and goal, inflections.
+PAPER_K0_ROW = (30.38, 24, 13)
+#: How many seeds the random30 rule scans (0 .. SEEDS_TRIED - 1).
+SEEDS_TRIED = 20_000
+#: The k = 0 searches of our Table 1, as the reproduction runs them (planners/*.toml).
+K0_SEARCHES = {"basic A*": dict(method="astar", heuristic="euclidean"),
+               "textbook A*": dict(method="textbook", heuristic="euclidean"),
+               "paper mode k = 0": dict(method="improved", mode="paper", k=0.0,
+                                        heuristic="euclidean"),
+               "exact mode k = 0": dict(method="improved", mode="exact", k=0.0)}
+
+
+def random_occupancy(density: float, seed: int) -> np.ndarray:
+    """Exactly ``round(density * 400)`` blocked cells of the 20 x 20 map (start and goal
+    free), drawn by NumPy's PCG64 seeded with ``seed``; ``[y, x]``."""
     n_blocked = round(density * SIZE * SIZE)
+    rng = np.random.default_rng(seed)
+    candidates = [i for i in range(SIZE * SIZE)
+                  if i not in (START[1] * SIZE + START[0], GOAL[1] * SIZE + GOAL[0])]
+    blocked = rng.choice(candidates, size=n_blocked, replace=False)
+    occ = np.zeros(SIZE * SIZE, bool)
+    occ[blocked] = True
+    return occ.reshape(SIZE, SIZE)
+
+
+def k0_row(occ: np.ndarray, search: dict) -> tuple[float, int, int] | None:
+    """``(length, nodes without start and goal, inflection points)`` of one k = 0 search from
+    START to GOAL (no corner cutting), or None when there is no path."""
+    from improved_astar.metrics import inflection_points
+
+    r = plan(GridMap(occ), START, GOAL, diagonal="no-corner-cutting", **search)
+    if not r.found:
+        return None
+    return round(r.length, 2), len(r.cells) - 2, inflection_points(r.path)
+
+
+def matches_paper_k0(occ: np.ndarray) -> bool:
+    """Whether every k = 0 search of Table 1 gives the paper's k = 0 row on ``occ``."""
+    return all(k0_row(occ, s) == PAPER_K0_ROW for s in K0_SEARCHES.values())
+
+
+def table1_seed_scan(seeds: int = SEEDS_TRIED) -> dict:
+    """Scan seeds 0..seeds-1 of the 30 % map for the Table 1 rule (module docstring):
+    ``{"seed": first match or None, "tried": seeds, "length_hits": ..., "basic_hits": ...,
+    "matches": [...]}``. Only k = 0 is computed."""
+    first, length_hits, basic_hits, matches = None, 0, 0, []
+    for seed in range(seeds):
+        occ = random_occupancy(0.3, seed)
+        basic = k0_row(occ, K0_SEARCHES["basic A*"])
+        if basic is None or basic[0] != PAPER_K0_ROW[0]:
+            continue
+        length_hits += 1
+        if basic != PAPER_K0_ROW:
+            continue
+        basic_hits += 1
+        if matches_paper_k0(occ):
+            matches.append(seed)
+            first = seed if first is None else first
+    return {"seed": first, "tried": seeds, "length_hits": length_hits,
+            "basic_hits": basic_hits, "matches": matches}
+
+
+def random_map(density: float, target_length: float) -> tuple[np.ndarray, int]:
+    """The random20 rule: the first seed in 0..999 whose basic A* length is closest to
+    ``target_length``."""
     best = None
     for seed in range(1000):
-        rng = np.random.default_rng(seed)
-        candidates = [i for i in range(SIZE * SIZE)
-                      if i not in (START[1] * SIZE + START[0], GOAL[1] * SIZE + GOAL[0])]
-        blocked = rng.choice(candidates, size=n_blocked, replace=False)
-        occ = np.zeros(SIZE * SIZE, bool)
-        occ[blocked] = True
-        occ = occ.reshape(SIZE, SIZE)
+        occ = random_occupancy(density, seed)
         r = plan(GridMap(occ), START, GOAL, method="astar", heuristic="euclidean")
         if not r.found:
             continue
@@ -85,9 +159,18 @@ def write_ros_map(name: str, occ: np.ndarray, comment: str = "") -> None:
 def main() -> None:
     maps = {"single_obstacle": (single_obstacle(), ""),
             "narrow_channel": (narrow_channel(), "")}
-    for density, target in ((0.2, 29.21), (0.3, 30.38)):
-        occ, seed = random_map(density, target)
-        maps[f"random{round(density * 100)}"] = (occ, f"; seed {seed}")
+    occ, seed = random_map(0.2, 29.21)
+    maps["random20"] = (occ, f"; seed {seed}")
+    scan = table1_seed_scan()
+    if scan["seed"] is None:
+        raise SystemExit(f"no seed in 0..{scan['tried'] - 1} matches Table 1's k = 0 row")
+    print(f"random30: {scan['tried']} seeds tried, {scan['length_hits']} with basic A* length "
+          f"{PAPER_K0_ROW[0]}, {scan['basic_hits']} with basic A*'s whole k = 0 row, "
+          f"{len(scan['matches'])} with every k = 0 search matching ({scan['matches']}); "
+          f"first: {scan['seed']}")
+    maps["random30"] = (random_occupancy(0.3, scan["seed"]),
+                        f"; seed {scan['seed']}, the first of {scan['tried']} tried whose k = 0 "
+                        "row is the paper's")
     rows = ["version 1"]
     for name, (occ, comment) in maps.items():
         write_ros_map(name, occ, comment)

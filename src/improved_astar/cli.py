@@ -46,7 +46,7 @@ def _label(method: str, mode: str, k: float, epsilon: float = DEFAULT_EPSILON) -
     if method == "improved":
         bound = f", epsilon={epsilon:g}" if mode == "exact" and epsilon != DEFAULT_EPSILON else ""
         return f"improved ({mode}, k={k:g}{bound})"
-    return {"astar": "basic A*", "theta*": "Theta*"}[method]
+    return {"astar": "basic A*", "textbook": "textbook A*", "theta*": "Theta*"}[method]
 
 
 def _run_methods(grid: GridMap, start, goal, args) -> tuple[list[tuple[str, PlanResult]],

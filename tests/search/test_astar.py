@@ -189,3 +189,40 @@ def test_jps_scratch_reuse_across_grid_sizes():
     astar.release_jps_scratch()
     assert not astar._JPS_SCRATCH
     same_as_first()
+
+
+@pytest.mark.parametrize("diagonal", ["no-corner-cutting", "corner-cutting"])
+def test_textbook_astar_is_optimal_against_dijkstra(diagonal):
+    from improved_astar import GridMap, plan
+    from tests.reference import assert_valid_grid_path
+
+    cut = diagonal == "corner-cutting"
+    solved = 0
+    for occ, start, goal in random_problems(120, seed=40 + cut, max_side=18):
+        grid = GridMap(occ)
+        ref = plain_dijkstra(occ, start, goal, cut)
+        for heuristic in ("euclidean", "octile"):
+            r = plan(grid, start, goal, method="textbook", diagonal=diagonal, heuristic=heuristic)
+            assert r.found == (ref != math.inf)
+            if r.found:
+                solved += 1
+                assert r.length == pytest.approx(ref, abs=1e-9)
+                assert r.cost == pytest.approx(ref, abs=1e-9)
+                assert_valid_grid_path(grid, r.cells, start, goal, cut)
+    assert solved > 100
+
+
+def test_textbook_astar_expands_cells_and_breaks_ties_its_own_way():
+    """Same length as the jump point search; every expansion a cell; on an open grid the
+    Euclidean heuristic's ties lead it along the x axis first (two turns), where the jump
+    point search's canonical path runs diagonally first (one turn)."""
+    from improved_astar import GridMap, plan
+    from improved_astar.metrics import inflection_points
+
+    grid = GridMap(np.zeros((6, 10), bool))
+    jps_r = plan(grid, (0, 0), (9, 3), method="astar", heuristic="euclidean")
+    tb = plan(grid, (0, 0), (9, 3), method="textbook", heuristic="euclidean")
+    assert tb.length == pytest.approx(jps_r.length) == pytest.approx(6 + 3 * math.sqrt(2))
+    assert tb.cells[:5].tolist() == [[0, 0], [1, 0], [2, 0], [3, 0], [4, 1]]
+    assert (inflection_points(tb.path), inflection_points(jps_r.path)) == (2, 1)
+    assert tb.expansions > len(tb.cells) > jps_r.expansions

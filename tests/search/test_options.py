@@ -43,7 +43,7 @@ def test_the_defaults_are_declared_once():
 
 
 @pytest.mark.parametrize("name, value, words", [
-    ("method", "dijkstra", "method must be one of 'astar', 'improved', 'theta*'"),
+    ("method", "dijkstra", "method must be one of 'astar', 'textbook', 'improved', 'theta*'"),
     ("diagonal", None, "diagonal must be one of"),
     ("heuristic", ["octile"], "heuristic must be one of"),
     ("k", float("nan"), "k must be a finite number in [0, 1e+06]"),

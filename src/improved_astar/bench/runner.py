@@ -267,7 +267,7 @@ def warm_up() -> None:
     from ..search.plan import plan
 
     tiny = GridMap(np.zeros((4, 4), bool))
-    for kw in ({"method": "astar"}, {"method": "theta*"},
+    for kw in ({"method": "astar"}, {"method": "textbook"}, {"method": "theta*"},
                {"method": "improved", "mode": "paper"}, {"method": "improved", "mode": "exact"}):
         for heuristic in ("octile", "euclidean"):
             plan(tiny, (0, 0), (3, 2), heuristic=heuristic, **kw)

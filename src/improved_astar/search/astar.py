@@ -4,6 +4,12 @@ exact shortest path (the MovingAI optimum under the no-corner-cutting rule).
 Without corner cutting it runs as jump point search (Harabor & Grastien 2014): the same
 optimum, with only the cells where an optimal run must branch as nodes. ``expansions`` then
 counts jump points. With corner cutting it is plain A* over every cell.
+
+:func:`textbook_astar` (``method="textbook"``) is that plain A* under either diagonal rule:
+every cell a state (open, closed), each expansion pushing its free neighbours, ties on f
+broken toward the larger g. It returns an optimal path as well; which of the equally short
+ones follows its expansion order, so its turns may differ from the jump point search's
+canonical path (diagonal runs first), which is why both are baselines of the reproduction.
 """
 
 from __future__ import annotations
@@ -12,7 +18,7 @@ import numpy as np
 
 from .._kernels.astar import astar_cells, jps_kernel
 
-__all__ = ["basic_astar", "release_jps_scratch"]
+__all__ = ["basic_astar", "release_jps_scratch", "textbook_astar"]
 
 # Scratch space of the jump point search, kept between calls: allocating the per-cell arrays
 # afresh costs the page faults of first touching them on every query (about 8 ms of a
@@ -53,3 +59,20 @@ def basic_astar(free: np.ndarray, row_width: int, start: int, goal: int, *,
     if not _JPS_SCRATCH:  # keep one set
         _JPS_SCRATCH.append(scratch[:4] + (stack, heap))
     return path, cost, expansions
+
+
+def textbook_astar(free: np.ndarray, row_width: int, start: int, goal: int, *,
+                   corner_cutting: bool, heuristic: int, landmarks=None, landmark_goal=None):
+    """Textbook A* over every cell of the padded flat ``free`` grid; arguments and result as
+    :func:`basic_astar` (``expansions`` counts closed cells).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from improved_astar import GridMap, plan
+    >>> r = plan(GridMap(np.zeros((3, 4), bool)), (0, 0), (3, 2), method="textbook")
+    >>> round(r.length, 3), r.expansions
+    (3.828, 4)
+    """
+    return astar_cells(free, row_width, start, goal, corner_cutting, heuristic, landmarks,
+                       landmark_goal)

@@ -45,10 +45,13 @@ MAX_EPSILON = 1000.0
 
 
 class Method(Option):
-    """``astar``: basic A* (eq. 1-2); ``improved``: the angle-change penalty (eq. 3-5);
-    ``theta*``: any-angle Theta*."""
+    """``astar``: basic A* (eq. 1-2, run as jump point search without corner cutting);
+    ``textbook``: basic A* over every cell (eq. 1-2 as textbooks write it, open and closed
+    cell states); ``improved``: the angle-change penalty (eq. 3-5); ``theta*``: any-angle
+    Theta*."""
 
     ASTAR = "astar"
+    TEXTBOOK = "textbook"
     IMPROVED = "improved"
     THETA_STAR = "theta*"
 
@@ -122,7 +125,7 @@ class SearchOptions:
     diagonal : Diagonal
         The diagonal rule (default ``no-corner-cutting``).
     heuristic : Heuristic
-        For ``astar`` and paper mode (default ``octile``); exact mode and Theta* use their own,
+        For ``astar``, ``textbook`` and paper mode (default ``octile``); exact mode and Theta* use their own,
         and ``landmarks`` is refused for them.
     epsilon : float
         Exact mode's suboptimality bound in ``[1, MAX_EPSILON]`` (default 1: optimal): a
@@ -144,10 +147,10 @@ class SearchOptions:
         if self.method is Method.IMPROVED:
             object.__setattr__(self, "mode", self.check("mode", self.mode))
         if self.heuristic is Heuristic.LANDMARKS and not (
-                self.method is Method.ASTAR or (self.method is Method.IMPROVED
-                                                and self.mode is Mode.PAPER)):
-            raise ParameterError("heuristic='landmarks' is for method='astar' and paper mode "
-                                 "only")
+                self.method in (Method.ASTAR, Method.TEXTBOOK) or (
+                    self.method is Method.IMPROVED and self.mode is Mode.PAPER)):
+            raise ParameterError("heuristic='landmarks' is for method='astar', 'textbook' and "
+                                 "paper mode only")
 
     @staticmethod
     def check(name: str, value: object):

@@ -2,7 +2,12 @@
 :class:`~improved_astar.maps.GridMap` (8-connected; cells ``(x, y)``, x = column, y = row).
 
 ``method="astar"``
-    Basic A*, paper eq. 1-2 (:mod:`.astar`): the exact shortest 8-connected path.
+    Basic A*, paper eq. 1-2 (:mod:`.astar`): the exact shortest 8-connected path (jump point
+    search without corner cutting: the canonical path, diagonal runs first).
+``method="textbook"``
+    Basic A* as textbooks write it (:mod:`.astar`): every cell a state, open and closed
+    lists, ties on f toward the larger g. The same optimal length as ``astar``; which of the
+    equally short paths it returns (and so its turns) follows its expansion order.
 ``method="improved", mode="exact"`` (default)
     The angle-change penalty made exact (:mod:`.lattice`): optimal for
     ``J = length + k * sum of (angleCost(cos theta) - angleCost(1))`` over (cell, heading).
@@ -29,7 +34,7 @@ import numpy as np
 
 from ..errors import InvalidGoal, InvalidStart, ParameterError
 from ..maps import GridMap
-from .astar import basic_astar
+from .astar import basic_astar, textbook_astar
 from .landmarks import landmarks_for
 from .lattice import LatticeSearch, polyline_length
 from .options import Diagonal, Heuristic, Method, Mode, SearchOptions
@@ -166,8 +171,9 @@ def plan(
         Free cells ``(x, y)`` of ``grid``.
     method, k, mode, diagonal, heuristic, epsilon
         See :class:`~improved_astar.search.options.SearchOptions`: ``astar``, ``improved``
-        (the paper's k = 2 by default; ``mode`` ``exact`` or ``paper``) or ``theta*``;
-        the diagonal rule; ``octile``, ``euclidean`` or ``landmarks`` (astar and paper mode:
+        (the paper's k = 2 by default; ``mode`` ``exact`` or ``paper``), ``textbook`` (basic
+        A* over every cell) or ``theta*``;
+        the diagonal rule; ``octile``, ``euclidean`` or ``landmarks`` (astar, textbook and paper mode:
         a per-map differential heuristic built on first use, for maps queried many times);
         exact mode's suboptimality bound (J at most epsilon times the optimum).
 
@@ -211,7 +217,10 @@ def plan(
     if opts.heuristic is Heuristic.LANDMARKS:
         marks = landmarks_for(grid, diagonal=opts.diagonal)
         lm, lmg = marks.distances, marks.goal_distances(g_idx)
-    if opts.method is Method.ASTAR:
+    if opts.method is Method.TEXTBOOK:
+        idx, cost, expansions = textbook_astar(flat, wp, s_idx, g_idx, corner_cutting=cut,
+                                               heuristic=hcode, landmarks=lm, landmark_goal=lmg)
+    elif opts.method is Method.ASTAR:
         idx, cost, expansions = basic_astar(flat, wp, s_idx, g_idx, corner_cutting=cut,
                                             heuristic=hcode, landmarks=lm, landmark_goal=lmg)
     elif opts.method is Method.THETA_STAR:
