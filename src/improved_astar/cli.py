@@ -217,6 +217,65 @@ def cmd_plan(args) -> int:
     return 0 if all(r.found for _, r in results) else 1
 
 
+#: Random maps per density the demo's statistics figure computes (seeds 1..N, the first N
+#: of ``improved-astar reproduce``'s 500).
+DEMO_STATISTICS_MAPS = 100
+
+
+def demo_statistics(maps: int = DEMO_STATISTICS_MAPS) -> dict:
+    """The k sweep of the reproduction (both baselines, improved A* at every k of Table 1 in
+    both modes, the shipped planner configurations) on the first ``maps`` random 20 x 20 maps
+    per density, computed now with :func:`plan`: :func:`~improved_astar.bench.reproduce.
+    ksweep_statistics` of the rows."""
+    from .bench.configs import load_planners
+    from .bench.problems import random_map
+    from .bench.reproduce import BASELINES, DENSITIES, KS, ksweep_statistics
+    from .metrics import inflection_points
+
+    names = [*BASELINES, *(f"improved_k{k:g}_{m}" for m in ("paper", "exact") for k in KS)]
+    configs = load_planners(None, names)
+    rows = []
+    start, goal = (0, 0), (19, 19)
+    for d in DENSITIES:
+        for seed in range(1, maps + 1):
+            grid = random_map(20, 20, d, seed)
+            for cfg in configs:
+                r = plan(grid, start, goal, **cfg.params)
+                rows.append({"family": f"random:20x20:{d:g}", "planner": cfg.name,
+                             "pipeline": "none", "length": r.length if r.found else None,
+                             "inflection_points": inflection_points(r.path) if r.found
+                             else None})
+    return ksweep_statistics(rows)
+
+
+def _demo_overview(maps: list[tuple], stats: dict, path: Path) -> Path:
+    """The four paper maps (2 x 2) beside the statistics of the 30 % maps."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    from .bench.reproduce import draw_ksweep
+    from .plotting import plot_paths, save_figure
+
+    fig = plt.figure(figsize=(17, 8.6))
+    grid_spec = fig.add_gridspec(2, 4, width_ratios=(1, 1, 1.25, 1.25))
+    for i, (grid, sc, paths) in enumerate(maps[:4]):
+        ax = fig.add_subplot(grid_spec[i // 2, i % 2])
+        plot_paths(grid, paths, start=sc.start, goal=sc.goal, title=grid.name, ax=ax)
+        if ax.get_legend() is not None and i > 0:  # one legend: the labels repeat
+            ax.get_legend().remove()
+        elif ax.get_legend() is not None:
+            ax.legend(fontsize=7, loc="upper left")
+    dens = "0.3" if "0.3" in stats else sorted(stats)[-1]
+    for row, field in enumerate(("inflection_points", "length")):
+        draw_ksweep(fig.add_subplot(grid_spec[row, 2:]), stats[dens], field, dens)
+    fig.suptitle("The paper's four maps (left) and the same k sweep over many random maps "
+                 "(right): one map cannot show the effect, the mean can", fontsize=12)
+    fig.tight_layout()
+    return save_figure(fig, path)
+
+
 def cmd_demo(args) -> int:
     from .data import paper_maps_dir
 
@@ -228,6 +287,7 @@ def cmd_demo(args) -> int:
     from .plotting import plot_paths, save_figure
     from .smoothing.rk4 import smooth_rk4
 
+    drawn = []
     for sc in load_scenarios(scen):
         grid = load_map(maps_dir / sc.map_name)
         basic = plan(grid, sc.start, sc.goal, method=Method.ASTAR,
@@ -250,6 +310,29 @@ def cmd_demo(args) -> int:
         print(format_table(rows, _TIMING))
         fig = plot_paths(grid, paths, start=sc.start, goal=sc.goal, title=grid.name)
         print(f"figure: {save_figure(fig, out_dir / f'{grid.name}.png')}")
+        drawn.append((grid, sc, paths))
+    if args.statistics_maps > 0:
+        from .bench.reproduce import ksweep_figure
+
+        t0 = time.perf_counter()
+        stats = demo_statistics(args.statistics_maps)
+        elapsed = time.perf_counter() - t0
+        print(f"\nThe k sweep over {args.statistics_maps} random 20 x 20 maps per density "
+              f"(computed now, {elapsed:.1f} s; `improved-astar reproduce` runs 500): mean "
+              "inflection points [95 % interval]")
+        for dens, planners in sorted(stats.items()):
+            cells = []
+            for name, label in (("textbook", "textbook A*"), ("astar", "basic A*"),
+                                (f"improved_k{args.k:g}_exact", f"exact k={args.k:g}"),
+                                (f"improved_k{args.k:g}_paper", f"paper k={args.k:g}")):
+                if name in planners:
+                    m, lo, hi = planners[name]["inflection_points"]
+                    cells.append(f"{label} {m:.1f} [{lo:.1f}, {hi:.1f}]")
+            print(f"  {float(dens):.0%}: " + ", ".join(cells))
+        note = (f"{args.statistics_maps} maps per density, computed by improved-astar demo; "
+                "improved-astar reproduce runs 500")
+        print(f"figure: {ksweep_figure(stats, out_dir / 'ksweep_random.png', note=note)}")
+        print(f"figure: {_demo_overview(drawn, stats, out_dir / 'overview.png')}")
     return 0
 
 
@@ -296,6 +379,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="folder with paper.scen and maps (default: the packaged paper maps)")
     d.add_argument("--out", default="out/demo", help="folder for the figures (default out/demo)")
     d.add_argument("--k", type=float, default=DEFAULT_K)
+    d.add_argument("--statistics-maps", type=int, default=DEMO_STATISTICS_MAPS, metavar="N",
+                   help="random maps per density for the closing k-sweep figure (default "
+                        f"{DEMO_STATISTICS_MAPS}; 0: none)")
     d.set_defaults(func=cmd_demo)
 
     from .bench.cli import (  # light: their imports are lazy

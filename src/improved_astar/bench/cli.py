@@ -147,6 +147,11 @@ def add_reproduce_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentPars
     p.add_argument("--config-dir", type=Path, default=None, help="planner files directory")
     p.add_argument("--paper-dir", type=Path, default=None, help="paper maps directory")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.add_argument("--update-readme", type=Path, nargs="?", const=Path("README.md"),
+                   default=None, metavar="README",
+                   help="also write this run's section into README (default README.md, "
+                        "between its reproduce markers) and its numbers into "
+                        "docs/reproduction.json beside it")
     return p
 
 
@@ -174,4 +179,17 @@ def run_reproduce(args: argparse.Namespace) -> int:
         engine.close()
     print(text)
     print(f"report: {args.out / 'report.md'}")
+    if args.update_readme is not None:
+        import json
+
+        from .reproduce import update_readme
+
+        numbers = json.loads((args.out / "numbers.json").read_text(encoding="utf-8"))
+        target = args.update_readme.parent / "docs" / "reproduction.json"
+        try:
+            update_readme(args.update_readme, numbers, target)
+        except (OSError, ValueError) as exc:
+            print(f"reproduce: cannot update {args.update_readme}: {exc}", file=sys.stderr)
+            return 2
+        print(f"updated: {args.update_readme}, {target}")
     return 0

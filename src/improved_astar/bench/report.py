@@ -250,25 +250,86 @@ def _path_figure(problem, recs: list[dict[str, Any]], pipelines: list[str], path
     return _save(fig, path)
 
 
-def _box_figure(family: str, groups, path: Path) -> Path:
-    from matplotlib.figure import Figure
+def _log_axis(ax) -> None:
+    """A log y axis labelled in plain numbers (0.5, 2, 10), the minor ticks too when the
+    data span less than a decade and a half."""
+    from matplotlib.ticker import FuncFormatter, NullFormatter
 
-    metrics = [TIME_COLUMNS[0]] + [(m.name, m.heading, 1) for m in map(metric, (
-        "length", "inflection_points", "total_turning", "max_curvature", "min_clearance"))]
-    labels = [f"{p}\n{q}" for p, q in groups]
-    fig = Figure(figsize=(max(8.0, 0.55 * len(labels) * 2), 9))
-    for i, (field, title, scale) in enumerate(metrics):
-        ax = fig.add_subplot(3, 2, i + 1)
-        data = []
-        for rs in groups.values():
-            vals = [_float(r.get(field)) for r in rs if r.get("length") is not None]
-            data.append([v * scale for v in vals if v is not None] or [math.nan])
-        ax.boxplot(data, showfliers=True)
-        ax.set_xticks(range(1, len(labels) + 1), labels, rotation=90, fontsize=6)
-        ax.set_title(title, fontsize=9)
-        ax.tick_params(axis="y", labelsize=7)
-    fig.suptitle(family, fontsize=10)
-    fig.tight_layout()
+    ax.set_yscale("log")
+    plain = FuncFormatter(lambda v, _: f"{v:g}")
+    ax.yaxis.set_major_formatter(plain)
+    lo, hi = ax.get_ylim()
+    ax.yaxis.set_minor_formatter(plain if hi / lo < 30 else NullFormatter())
+
+
+#: The box plots' panels after the two times: path metrics from the registry.
+BOX_METRICS = ("length", "inflection_points", "total_turning", "max_curvature", "min_clearance")
+
+
+def _box_figure(family: str, groups, path: Path) -> Path:
+    """One panel per metric: planners along x, one box per pipeline in its colour. The
+    planning time (the same run whatever the pipeline) is one box per planner; times are on
+    a log axis; the smoothing time leaves out the pipeline ``none``."""
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Patch
+
+    planners = list(dict.fromkeys(p for p, _ in groups))
+    pipelines = list(dict.fromkeys(q for _, q in groups))
+    colours = {q: f"C{i % 10}" for i, q in enumerate(pipelines)}
+    smoothing = [q for q in pipelines if q != "none"]
+    panels = [(TIME_COLUMNS[0], None, True)]  # (column, pipelines or None = per planner, log)
+    if smoothing:
+        panels.append((TIME_COLUMNS[1], smoothing, True))
+    panels += [((m.name, m.heading, 1), pipelines, False) for m in map(metric, BOX_METRICS)]
+    ncols = 2 if len(planners) * len(pipelines) <= 12 else 1
+    nrows = math.ceil(len(panels) / ncols)
+    width = max(6.0, min(26.0, 0.45 * len(planners) * max(len(pipelines), 2) + 2.0))
+    fig = Figure(figsize=(width * ncols, 3.3 * nrows + 0.8))
+    for i, ((field, title, scale), pipes, log) in enumerate(panels):
+        ax = fig.add_subplot(nrows, ncols, i + 1)
+        boxes, face = [], []
+        for j, planner in enumerate(planners):
+            if pipes is None:  # one run, one planning time: each job once
+                seen, vals = set(), []
+                for (p, _), rs in groups.items():
+                    for r in rs if p == planner else ():
+                        if r["job_id"] not in seen and r.get("plan_time") is not None:
+                            seen.add(r["job_id"])
+                            vals.append(float(r["plan_time"]) * scale)
+                series = [(vals, "0.6", 0.0, 0.6)]
+            else:
+                w = 0.8 / len(pipes)
+                series = []
+                for n, q in enumerate(pipes):
+                    rs = groups.get((planner, q), [])
+                    vals = [_float(r.get(field)) for r in rs if r.get("length") is not None]
+                    series.append(([v * scale for v in vals if v is not None], colours[q],
+                                   (n - (len(pipes) - 1) / 2) * w, w * 0.9))
+            for vals, colour, offset, w in series:
+                if log:
+                    vals = [v for v in vals if v > 0]
+                if vals:
+                    boxes.append((vals, j + offset, w))
+                    face.append(colour)
+        for (vals, x, w), colour in zip(boxes, face, strict=True):
+            bp = ax.boxplot([vals], positions=[x], widths=[w], patch_artist=True,
+                            showfliers=True, flierprops={"markersize": 2.5, "alpha": 0.5},
+                            medianprops={"color": "black"})
+            bp["boxes"][0].set_facecolor(colour)
+        if log:
+            _log_axis(ax)
+        ax.set_xlim(-0.6, len(planners) - 0.4)
+        long = max((len(p) for p in planners), default=0) * len(planners) > 9 * width
+        ax.set_xticks(range(len(planners)), planners, fontsize=9,
+                      rotation=30 if long else 0, ha="right" if long else "center")
+        ax.set_title(title + (" (each run once)" if pipes is None else ""), fontsize=10)
+        ax.tick_params(axis="y", labelsize=9)
+        ax.grid(axis="y", alpha=0.3)
+    fig.legend(handles=[Patch(facecolor=colours[q], label=q) for q in pipelines],
+               title="pipeline", loc="upper right", ncol=min(len(pipelines), 5), fontsize=9,
+               title_fontsize=9)
+    fig.suptitle(family, fontsize=12, x=0.02, ha="left")
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / (3.3 * nrows + 0.8)))
     return _save(fig, path)
 
 

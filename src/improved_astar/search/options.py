@@ -125,8 +125,8 @@ class SearchOptions:
     diagonal : Diagonal
         The diagonal rule (default ``no-corner-cutting``).
     heuristic : Heuristic
-        For ``astar``, ``textbook`` and paper mode (default ``octile``); exact mode and Theta* use their own,
-        and ``landmarks`` is refused for them.
+        For ``astar``, ``textbook`` and paper mode (default ``octile``); exact mode and
+        Theta* use their own, and ``landmarks`` is refused for them.
     epsilon : float
         Exact mode's suboptimality bound in ``[1, MAX_EPSILON]`` (default 1: optimal): a
         weighted A* (the heuristic times epsilon, no state expanded twice) returns a path

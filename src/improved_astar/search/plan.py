@@ -173,8 +173,9 @@ def plan(
         See :class:`~improved_astar.search.options.SearchOptions`: ``astar``, ``improved``
         (the paper's k = 2 by default; ``mode`` ``exact`` or ``paper``), ``textbook`` (basic
         A* over every cell) or ``theta*``;
-        the diagonal rule; ``octile``, ``euclidean`` or ``landmarks`` (astar, textbook and paper mode:
-        a per-map differential heuristic built on first use, for maps queried many times);
+        the diagonal rule; ``octile``, ``euclidean`` or ``landmarks`` (astar, textbook and
+        paper mode: a per-map differential heuristic built on first use, for maps queried
+        many times);
         exact mode's suboptimality bound (J at most epsilon times the optimum).
 
     Returns
