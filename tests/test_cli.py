@@ -97,11 +97,42 @@ def test_unreachable_goal_exits_1(tmp_path):
 
 
 def test_demo_runs_on_the_paper_maps(tmp_path):
-    r = run_cli("demo", "--out", str(tmp_path))
+    r = run_cli("demo", "--out", str(tmp_path), "--statistics-maps", "4")
     assert r.returncode == 0, r.stderr
     assert r.stderr == ""
     for name in ("single_obstacle", "narrow_channel", "random20", "random30"):
         assert name in r.stdout and (tmp_path / f"{name}.png").is_file()
+    # it ends with the k sweep over random maps, alone and beside the four maps
+    assert "The k sweep over 4 random 20 x 20 maps per density" in r.stdout
+    assert r.stdout.rstrip().endswith("overview.png")
+    for name in ("ksweep_random.png", "overview.png"):
+        assert (tmp_path / name).stat().st_size > 50_000
+    bad = run_cli("demo", "--out", str(tmp_path), "--statistics-maps", "-1")
+    assert bad.returncode == 2 and "--statistics-maps must be >= 0" in bad.stderr
+
+
+def test_demo_statistics_are_the_searches_on_the_reproductions_maps():
+    """Every mean of the demo's figure is plan() on the harness's random maps (seeds 1..N)."""
+    from improved_astar.bench.problems import random_map
+    from improved_astar.cli import demo_statistics
+    from improved_astar.metrics import inflection_points
+    from improved_astar.search.plan import plan
+
+    stats = demo_statistics(3)
+    assert sorted(stats) == ["0.2", "0.3"]
+    assert len(stats["0.3"]) == 14  # both baselines, 6 k x 2 modes
+    for dens, name, kwargs in (("0.3", "textbook", dict(method="textbook")),
+                               ("0.2", "improved_k2_exact", dict(method="improved", k=2.0)),
+                               ("0.3", "improved_k5_paper", dict(method="improved", k=5.0,
+                                                                 mode="paper"))):
+        # the planners' files name the Euclidean heuristic (eq. 2) for all three
+        runs = [plan(random_map(20, 20, float(dens), seed), (0, 0), (19, 19),
+                     heuristic="euclidean", **kwargs) for seed in (1, 2, 3)]
+        entry = stats[dens][name]
+        assert entry["maps"] == 3
+        assert entry["length"][0] == pytest.approx(np.mean([r.length for r in runs]))
+        assert entry["inflection_points"][0] == pytest.approx(
+            np.mean([inflection_points(r.path) for r in runs]))
 
 
 def test_only_the_users_errors_are_one_line(monkeypatch, capsys):

@@ -77,3 +77,38 @@ def test_a_built_wheel_finds_its_data_from_any_directory(tmp_path):
                             text=True, timeout=300, env=env)
     assert loaded.returncode == 0, loaded.stderr
     assert loaded.stdout.strip() == str([(20, 20)] * 4)
+
+
+def _make_paper_maps():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("make_paper_maps",
+                                                  PAPER_MAPS / "make_paper_maps.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_random30_is_the_first_seed_whose_k0_row_is_the_papers():
+    """Table 1's map: the seed in its YAML draws exactly the shipped map; there, every k = 0
+    search of Table 1 (basic, textbook, paper and exact mode at k = 0) gives the paper's whole
+    k = 0 row (30.38, 24 nodes without start and goal, 13 inflection points), and no smaller
+    seed does."""
+    import re
+
+    import numpy as np
+
+    from improved_astar.bench.reproduce import PAPER_TABLE1
+
+    mpm = _make_paper_maps()
+    seed = int(re.search(r"seed (\d+)", (PAPER_MAPS / "random30.yaml").read_text())[1])
+    occ = mpm.random_occupancy(0.3, seed)
+    np.testing.assert_array_equal(occ, load_map(PAPER_MAPS / "random30.yaml").occupancy)
+    assert set(mpm.K0_SEARCHES) == {"astar", "textbook", "improved_k0_paper",
+                                    "improved_k0_exact"}
+    for search in mpm.K0_SEARCHES.values():
+        assert mpm.k0_row(occ, search) == PAPER_TABLE1[0][:3]
+    scan = mpm.table1_seed_scan(seed + 1)
+    assert scan["seed"] == seed and scan["matches"] == [seed]
+    assert scan["basic_hits"] >= 1 and scan["length_hits"] >= scan["basic_hits"]
+    assert seed < mpm.SEEDS_TRIED

@@ -40,6 +40,8 @@ from pathlib import Path
 import numpy as np
 
 from improved_astar import GridMap, plan
+from improved_astar.bench.configs import load_planners
+from improved_astar.bench.reproduce import PAPER_TABLE1
 
 HERE = Path(__file__).resolve().parent
 SIZE = 20
@@ -60,15 +62,18 @@ def narrow_channel() -> np.ndarray:
 
 
 #: Table 1's k = 0 row in the paper: length, path nodes without start and goal, inflections.
-PAPER_K0_ROW = (30.38, 24, 13)
+PAPER_K0_ROW = PAPER_TABLE1[0][:3]
 #: How many seeds the random30 rule scans (0 .. SEEDS_TRIED - 1).
 SEEDS_TRIED = 20_000
-#: The k = 0 searches of our Table 1, as the reproduction runs them (planners/*.toml).
-K0_SEARCHES = {"basic A*": dict(method="astar", heuristic="euclidean"),
-               "textbook A*": dict(method="textbook", heuristic="euclidean"),
-               "paper mode k = 0": dict(method="improved", mode="paper", k=0.0,
-                                        heuristic="euclidean"),
-               "exact mode k = 0": dict(method="improved", mode="exact", k=0.0)}
+#: The k = 0 searches of our Table 1, with the reproduction's planner configurations
+#: (``planners/*.toml``): basic A*, textbook A*, improved A* k = 0 in paper and exact mode.
+K0_SEARCHES = {cfg.name: cfg.params for cfg in load_planners(
+    None, ["astar", "textbook", "improved_k0_paper", "improved_k0_exact"])}
+
+
+# the flat indices of every cell but start and goal, in order
+_CANDIDATES = np.setdiff1d(np.arange(SIZE * SIZE),
+                           [START[1] * SIZE + START[0], GOAL[1] * SIZE + GOAL[0]])
 
 
 def random_occupancy(density: float, seed: int) -> np.ndarray:
@@ -76,9 +81,7 @@ def random_occupancy(density: float, seed: int) -> np.ndarray:
     free), drawn by NumPy's PCG64 seeded with ``seed``; ``[y, x]``."""
     n_blocked = round(density * SIZE * SIZE)
     rng = np.random.default_rng(seed)
-    candidates = [i for i in range(SIZE * SIZE)
-                  if i not in (START[1] * SIZE + START[0], GOAL[1] * SIZE + GOAL[0])]
-    blocked = rng.choice(candidates, size=n_blocked, replace=False)
+    blocked = rng.choice(_CANDIDATES, size=n_blocked, replace=False)
     occ = np.zeros(SIZE * SIZE, bool)
     occ[blocked] = True
     return occ.reshape(SIZE, SIZE)
@@ -89,7 +92,7 @@ def k0_row(occ: np.ndarray, search: dict) -> tuple[float, int, int] | None:
     START to GOAL (no corner cutting), or None when there is no path."""
     from improved_astar.metrics import inflection_points
 
-    r = plan(GridMap(occ), START, GOAL, diagonal="no-corner-cutting", **search)
+    r = plan(GridMap(occ), START, GOAL, **{"diagonal": "no-corner-cutting", **search})
     if not r.found:
         return None
     return round(r.length, 2), len(r.cells) - 2, inflection_points(r.path)
@@ -107,7 +110,7 @@ def table1_seed_scan(seeds: int = SEEDS_TRIED) -> dict:
     first, length_hits, basic_hits, matches = None, 0, 0, []
     for seed in range(seeds):
         occ = random_occupancy(0.3, seed)
-        basic = k0_row(occ, K0_SEARCHES["basic A*"])
+        basic = k0_row(occ, K0_SEARCHES["astar"])
         if basic is None or basic[0] != PAPER_K0_ROW[0]:
             continue
         length_hits += 1

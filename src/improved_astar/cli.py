@@ -279,6 +279,9 @@ def _demo_overview(maps: list[tuple], stats: dict, path: Path) -> Path:
 def cmd_demo(args) -> int:
     from .data import paper_maps_dir
 
+    if args.statistics_maps < 0:
+        raise CLIError(f"--statistics-maps must be >= 0, got {args.statistics_maps}")
+
     maps_dir = Path(args.maps) if args.maps is not None else paper_maps_dir()
     scen = maps_dir / "paper.scen"
     if not scen.is_file():

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..metrics import METRICS, metric
 
-__all__ = ["add_error_table", "csv_rows", "mean_ci", "median_ci", "write_csv",
+__all__ = ["add_error_table", "box_figure", "csv_rows", "mean_ci", "median_ci", "write_csv",
            "write_figures", "write_summary"]
 
 _STATUS = ("unknown", "invalid start", "invalid goal", "unrecognized goal type", "timeout",
@@ -267,9 +267,18 @@ BOX_METRICS = ("length", "inflection_points", "total_turning", "max_curvature", 
 
 
 def _box_figure(family: str, groups, path: Path) -> Path:
-    """One panel per metric: planners along x, one box per pipeline in its colour. The
-    planning time (the same run whatever the pipeline) is one box per planner; times are on
-    a log axis; the smoothing time leaves out the pipeline ``none``."""
+    return _save(box_figure(family, groups), path)
+
+
+def box_figure(family: str, groups):
+    """The box plots of one problem family: one panel per metric, planners along x, one box
+    per pipeline in its colour. The planning time (the same run whatever the pipeline) is one
+    box per planner, each run counted once; times are on a log axis; the smoothing time
+    leaves out the pipeline ``none``.
+
+    ``groups``: ``{(planner, pipeline): [csv rows]}`` (:func:`csv_rows`). Returns the
+    matplotlib Figure (no pyplot state).
+    """
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
@@ -314,7 +323,7 @@ def _box_figure(family: str, groups, path: Path) -> Path:
         for (vals, x, w), colour in zip(boxes, face, strict=True):
             bp = ax.boxplot([vals], positions=[x], widths=[w], patch_artist=True,
                             showfliers=True, flierprops={"markersize": 2.5, "alpha": 0.5},
-                            medianprops={"color": "black"})
+                            medianprops={"color": "black", "gid": "median"})
             bp["boxes"][0].set_facecolor(colour)
         if log:
             _log_axis(ax)
@@ -330,7 +339,7 @@ def _box_figure(family: str, groups, path: Path) -> Path:
                title_fontsize=9)
     fig.suptitle(family, fontsize=12, x=0.02, ha="left")
     fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / (3.3 * nrows + 0.8)))
-    return _save(fig, path)
+    return fig
 
 
 def _k_sweep_figure(family: str, rows: list[dict[str, Any]], params: dict[str, dict],

@@ -631,7 +631,7 @@ def readme_section(numbers: dict) -> str:
                  "(30.38 = 13 √2 + 12 is 26 cells, the paper's 24 nodes), Table 2 with both "
                  "(29.21 = 15 √2 + 8 is 24 cells, its 24 nodes); our tables show the paper's "
                  "convention beside ours.")
-    names = list(t2)
+    names = [n for n in PAPER_TABLE2 if n in t2]  # (the JSON sorts its keys)
     lines.append(
         "- **Table 2** (basic A\\* vs improved A\\* k = 2 + RK4): length shorter by "
         + " / ".join(f"{t2[n]['length_rate']:.2f} %" for n in names)
