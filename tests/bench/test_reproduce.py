@@ -67,8 +67,10 @@ def test_table1_is_the_searches_on_the_map(report):
         r = plan(p.grid, p.start, p.goal, **configs[name])
         return f"{r.length:.2f}", len(r.cells) - 2, len(r.cells), inflection_points(r.path)
 
-    table = text.split("## Table 1")[1].split("\n\n")[2].splitlines()
-    rows = {_cells(line)[0]: _cells(line) for line in table[2:]}
+    section = text.split("## Table 1")[1].split("## Table 2")[0]
+    table = next(b for b in section.split("\n\n") if b.startswith("| k | length"))
+    rows = {_cells(line)[0]: _cells(line) for line in table.splitlines()[2:]}
+    assert "the first of 20000 seeds tried" in section and "k > 0 were not used" in section
     for k in KS:
         cells = rows[f"{k:g}"]
         pp, ee = ours(f"improved_k{k:g}_paper"), ours(f"improved_k{k:g}_exact")

@@ -175,11 +175,16 @@ def _row_of(rows) -> dict[str, float]:
             "time_ms": _median(rows, "plan_time", 1e3)}
 
 
-def _table1(rows) -> tuple[list[str], list[str], dict]:
+def _table1(rows, choice: dict) -> tuple[list[str], list[str], dict]:
     g = _by([r for r in rows if r["pipeline"] == "none"], "planner")
     ours = {name: _row_of(g.get((name,), [])) for name in
             (*BASELINES, *(_improved(k, m) for m in ("paper", "exact") for k in KS))}
+    seed, tried = choice.get("random30_seed"), choice.get("random30_seeds_tried")
     lines = ["## Table 1: the k sweep on the random 30 % map", "",
+             f"The map: seed {seed}, the first of {tried} seeds tried whose four k = 0 "
+             "searches (basic A*, textbook A*, paper and exact mode at k = 0) all give the "
+             "paper's whole k = 0 row (examples/maps/make_paper_maps.py); the paper's rows for "
+             "k > 0 were not used to choose.", "",
              "Ours: paper mode (eq. 3-5 literally) / exact mode (optimal for length + k x turn "
              "penalty), no corner cutting. Nodes: the paper's convention, the path's cells "
              "without start and goal (ours with both ends in brackets). Search time: median "
@@ -384,9 +389,11 @@ def _random(rows) -> tuple[list[str], list[str], dict]:
         for base in BASELINES:
             mi, lo, hi = mean_ci(_paired(rs, (base, "none"), ("improved_k2_exact", "none"),
                                          "inflection_points"))
+            verdict = _verdict(True) if hi < 0 else _verdict(False) if lo > 0 else \
+                "the interval contains 0: not resolved"
             claims.append(f"- {d:.0%} random maps, exact mode k = 2 against {BASELINES[base]}: "
                           f"inflection points {_f(mi)} % [{_f(lo)}, {_f(hi)}] (paper: fewer): "
-                          f"{_verdict(hi < 0)}.")
+                          f"{verdict}.")
     return lines, claims, numbers
 
 
@@ -585,6 +592,13 @@ def _ci(triple, digits=1, unit=" %") -> str:
     return f"{text} [{lo:{sign}.{digits}f}, {hi:{sign}.{digits}f}]"
 
 
+def _reading(ci) -> str:
+    """A paired change's direction, as far as its 95 % interval resolves it."""
+    if ci[1] > 0:
+        return "longer"
+    return "shorter" if ci[2] < 0 else "no clear difference"
+
+
 def _duration(seconds: float) -> str:
     m, s = divmod(int(round(seconds)), 60)
     return f"{m} min {s} s" if m else f"{s} s"
@@ -604,10 +618,11 @@ def readme_section(numbers: dict) -> str:
              "its rendering). Our maps are redrawn, so only the direction and rough size of "
              "each effect can be compared.", ""]
     k0 = ours[_improved(0, "exact")]
-    seed = run.get("random30_seed")
+    seed, tried = run.get("random30_seed"), run.get("random30_seeds_tried")
     lines.append(
-        f"- **Table 1** (k sweep on random 30 %{f', seed {seed}' if seed is not None else ''}"
-        f"; `examples/maps/make_paper_maps.py`: the first seed whose four k = 0 searches, "
+        f"- **Table 1** (k sweep on random 30 %, seed {seed}; "
+        f"`examples/maps/make_paper_maps.py`: the first of {tried} seeds tried whose four k = 0 "
+        "searches, "
         f"basic, textbook, paper and exact mode, all give the paper's whole k = 0 row, "
         f"{PAPER_TABLE1[0][0]:.2f} / {PAPER_TABLE1[0][1]} nodes / {PAPER_TABLE1[0][2]} "
         f"inflection points; the k > 0 rows were not used to choose). Ours at k = 0: "
@@ -670,10 +685,9 @@ def readme_section(numbers: dict) -> str:
                 for m in ("exact", "paper")]
         if rk and all(fair):
             lines.append(f"- **Smoothing, {float(dens):.0%}**: RK4 alone changes basic A\\* "
-                         f"lengths by {_ci(rk)}; improved A\\* + RK4 against basic A\\* + "
-                         f"RK4: {_ci(fair[0])} (exact), {_ci(fair[1])} (paper): what the "
-                         "penalty buys is fewer turns before smoothing, the shortening is the "
-                         "smoother's.")
+                         f"lengths by {_ci(rk)}; improved A\\* k = 2 + RK4 against basic A\\* "
+                         f"+ RK4: {_ci(fair[0])} (exact mode, {_reading(fair[0])}), "
+                         f"{_ci(fair[1])} (paper mode, {_reading(fair[1])}).")
     comp = numbers.get("comparators", {})
     for dens, entries in comp.items():
         rrt = entries.get("rrtstar+none")
@@ -681,9 +695,10 @@ def readme_section(numbers: dict) -> str:
         if rrt and grid:
             free = {p: entries[f"rrtstar+{p}"] for p in ("none", "rk4")
                     if f"rrtstar+{p}" in entries}
-            lines.append(f"- **RRT\\* at {float(dens):.0%}** ({run['time_limit']:g} s, "
-                         f"{rrt['runs']} maps): length {rrt['length'][0]:.1f} against basic "
-                         f"A\\*'s {grid['length'][0]:.1f}; collision-free as continuous curves: "
+            lines.append(f"- **RRT\\* at {float(dens):.0%}** ({run['time_limit']:g} s, the "
+                         f"first {rrt['runs']} maps): mean length {rrt['length'][0]:.1f} (basic "
+                         f"A\\*: {grid['length'][0]:.1f} over all {grid['maps']} maps); "
+                         "collision-free as continuous curves: "
                          + ", ".join(f"{e['free']} of {e['runs']} ({p})"
                                      for p, e in free.items()) + ".")
     lines.append("")
@@ -716,15 +731,18 @@ def readme_block(readme: str | Path) -> str:
     return text.split(README_BEGIN, 1)[1].split(README_END, 1)[0].lstrip("\n")
 
 
-def _random30_seed(paper_dir) -> int | None:
-    """The seed in the shipped random30 map's YAML comment (make_paper_maps.py wrote it)."""
+def _random30_choice(paper_dir) -> dict[str, int | None]:
+    """The seed and the number of seeds tried, from the comment make_paper_maps.py wrote into
+    the random30 map's YAML."""
     import re
 
     from ..data import paper_maps_dir
 
     d = Path(paper_dir) if paper_dir is not None else paper_maps_dir()
-    m = re.search(r"seed (\d+)", (d / "random30.yaml").read_text(encoding="utf-8"))
-    return int(m[1]) if m else None
+    text = (d / "random30.yaml").read_text(encoding="utf-8")
+    seed, tried = re.search(r"seed (\d+)", text), re.search(r"first of (\d+) tried", text)
+    return {"random30_seed": int(seed[1]) if seed else None,
+            "random30_seeds_tried": int(tried[1]) if tried else None}
 
 
 # -- driver ---------------------------------------------------------------------------------
@@ -745,23 +763,32 @@ def reproduce(out_dir: str | Path, engine, *, maps: int = 500, comparator_maps: 
     from .problems import expand_specs
     from .sweep import run_sweep
 
-    t0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     plan = {s.name: s for s in stages(maps, comparator_maps, runs, time_limit)}
     rows = {}
+    # the seconds each stage's jobs took, summed over the invocations that ran some (a resume
+    # adds its own; rebuilding the report from finished records adds nothing)
+    timing_file = out / "timing.json"
+    timing = json.loads(timing_file.read_text(encoding="utf-8")) if timing_file.is_file() \
+        else {}
     for s in plan.values():
         if progress:
             print(f"reproduce: stage {s.name}", file=sys.stderr)
+        t_stage = time.perf_counter()
         jobs = make_jobs(expand_specs(s.problems, paper_dir=paper_dir),
                          load_planners(config_dir, list(s.planners)),
                          load_pipelines(config_dir, list(s.pipelines)), runs=s.runs,
                          time_limit=s.time_limit,
                          paper_dir=None if paper_dir is None else str(paper_dir))
-        run_sweep(jobs, out / s.name, engine, progress=progress,
-                  report_options={"figures": s.figures})
+        result = run_sweep(jobs, out / s.name, engine, progress=progress,
+                           report_options={"figures": s.figures})
+        if result.ran:
+            timing[s.name] = timing.get(s.name, 0.0) + time.perf_counter() - t_stage
+            timing_file.write_text(json.dumps(timing, indent=1) + "\n", encoding="utf-8")
         rows[s.name] = _rows(out, s, jobs)
-    t1, c1, n1 = _table1(rows["table1"])
+    choice = _random30_choice(paper_dir)
+    t1, c1, n1 = _table1(rows["table1"], choice)
     t2, c2, n2 = _table2(rows["table2"])
     tr, cr, nr = _random(rows["random"])
     tc, nc = _comparators(rows["comparators"])
@@ -772,8 +799,7 @@ def reproduce(out_dir: str | Path, engine, *, maps: int = 500, comparator_maps: 
                               note="improved-astar reproduce: every map of the random stages"))
     numbers = {"run": {"maps": maps, "comparator_maps": comparator_maps, "runs": runs,
                        "time_limit": time_limit, "workers": getattr(engine, "workers", None),
-                       "elapsed_s": time.perf_counter() - t0,
-                       "random30_seed": _random30_seed(paper_dir)},
+                       "elapsed_s": sum(timing.values()), "stage_s": timing, **choice},
                "table1": n1, "table2": n2, "random": nr, "ksweep": stats, "comparators": nc}
     (out / "numbers.json").write_text(json.dumps(numbers, indent=1, sort_keys=True) + "\n",
                                       encoding="utf-8")
