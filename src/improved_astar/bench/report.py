@@ -251,15 +251,41 @@ def _path_figure(problem, recs: list[dict[str, Any]], pipelines: list[str], path
 
 
 def _log_axis(ax) -> None:
-    """A log y axis labelled in plain numbers (0.5, 2, 10), the minor ticks too when the
-    data span less than a decade and a half."""
+    """A log y axis labelled in plain numbers (0.5, 2, 10), and its minor ticks 2 and 5 too
+    when the axis spans less than about two and a half decades."""
     from matplotlib.ticker import FuncFormatter, NullFormatter
 
     ax.set_yscale("log")
-    plain = FuncFormatter(lambda v, _: f"{v:g}")
-    ax.yaxis.set_major_formatter(plain)
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     lo, hi = ax.get_ylim()
-    ax.yaxis.set_minor_formatter(plain if hi / lo < 30 else NullFormatter())
+
+    def two_and_five(v, _):
+        lead = round(v / 10 ** math.floor(math.log10(v))) if v > 0 else 0
+        return f"{v:g}" if lead in (2, 5) else ""
+
+    ax.yaxis.set_minor_formatter(FuncFormatter(two_and_five) if hi / lo < 300
+                                 else NullFormatter())
+
+
+def _clip_far_outliers(ax, groups: list[list[float]]) -> None:
+    """A few values far beyond every box's whiskers (a curvature of 1000 at one sharp corner)
+    would squash the boxes: limit the axis to the whiskers' span (plus half of it) and say
+    how many values are off it. Boxes and whiskers are never cut."""
+    tops, bottoms = [], []
+    for vals in groups:
+        q1, q3 = np.percentile(vals, [25, 75])
+        reach = 1.5 * (q3 - q1)
+        tops.append(max(v for v in vals if v <= q3 + reach))
+        bottoms.append(min(v for v in vals if v >= q1 - reach))
+    top, bottom = max(tops), min(bottoms)
+    span = top - bottom
+    hi, lo = top + 0.5 * span, bottom - 0.5 * span
+    out = sum(1 for vals in groups for v in vals if not lo <= v <= hi)
+    if span > 0 and out:
+        ax.set_ylim(max(lo, min(min(g) for g in groups)) - 0.03 * span,
+                    min(hi, max(max(g) for g in groups)) + 0.03 * span)
+        ax.text(0.99, 0.97, f"{out} values off the axis", transform=ax.transAxes,
+                ha="right", va="top", fontsize=8, color="0.3")
 
 
 #: The box plots' panels after the two times: path metrics from the registry.
@@ -325,8 +351,12 @@ def box_figure(family: str, groups):
                             showfliers=True, flierprops={"markersize": 2.5, "alpha": 0.5},
                             medianprops={"color": "black", "gid": "median"})
             bp["boxes"][0].set_facecolor(colour)
+            if np.percentile(vals, 25) == np.percentile(vals, 75):  # no box: show it as a line
+                bp["medians"][0].set(color=colour, linewidth=4)
         if log:
             _log_axis(ax)
+        elif boxes:
+            _clip_far_outliers(ax, [vals for vals, _, _ in boxes])
         ax.set_xlim(-0.6, len(planners) - 0.4)
         long = max((len(p) for p in planners), default=0) * len(planners) > 9 * width
         ax.set_xticks(range(len(planners)), planners, fontsize=9,

@@ -107,11 +107,11 @@ def stages(maps: int, comparator_maps: int, runs: int, time_limit: float) -> lis
         Stage("table2", tuple(f"paper:{m}" for m in PAPER_TABLE2),
               ("astar", "improved_k2_paper", "improved_k2_exact"), ("none", "rk4"), runs, 1.0,
               True),
-        Stage("random", rand, (*BASELINES, *k2), ("none", "rk4"), 1, 1.0, False),
+        Stage("random", rand, (*BASELINES, *k2), ("none", "rk4"), 1, 1.0, True),
         Stage("ksweep", rand, tuple(p for p in improved if p not in k2), ("none",), 1, 1.0,
               False),
         Stage("comparators", comp, ("thetastar", "rrtstar", "prm"), COMPARATOR_PIPES, 1,
-              time_limit, False),
+              time_limit, True),
     ]
 
 
@@ -456,7 +456,7 @@ def _ksweep_table(stats) -> list[str]:
         for label, k, e in order:
             if e is None:
                 continue
-            lines.append(f"| {float(dens):.0%} | {label} | {k} | {e['maps']} | "
+            lines.append(f"| {_density(dens)} | {label} | {k} | {e['maps']} | "
                          f"{cell(e, 'inflection_points', 2)} | {cell(e, 'length', 2)} |")
     return lines
 
@@ -543,6 +543,7 @@ def _figures(out: Path, st: dict[str, Stage]) -> list[Path]:
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
+    from ..metrics import inflection_points, path_length
     from ..plotting import plot_paths, save_figure
     from .problems import load_problem
 
@@ -554,11 +555,16 @@ def _figures(out: Path, st: dict[str, Stage]) -> list[Path]:
         for col, k in enumerate(KS):
             path = _first(recs, p.spec, f"improved_k{_k(k)}_{mode}")
             ax = axes[row][col]
+            title = f"{mode} mode, k = {_k(k)}"
+            if path is not None:
+                title += (f"\nlength {path_length(path):.2f}, "
+                          f"{inflection_points(path)} inflection points")
             plot_paths(p.grid, {} if path is None else {f"k = {_k(k)}": path}, start=p.start,
-                       goal=p.goal, title=f"{mode} mode, k = {_k(k)}", ax=ax)
+                       goal=p.goal, title=title, ax=ax)
             if ax.get_legend() is not None:  # the title says it all; legends would overlap
                 ax.get_legend().remove()
-    fig.suptitle("Figure 3 analogue: improved A* on the random 30 % map")
+    fig.suptitle("Figure 3 analogue: improved A* on the random 30 % map", fontsize=14)
+    fig.tight_layout()
     written.append(save_figure(fig, out / "figure3_k_sweep.png"))
     recs = _records(out, st["table2"])
     for n, name in enumerate(PAPER_TABLE2, start=4):
@@ -590,6 +596,10 @@ def _ci(triple, digits=1, unit=" %") -> str:
     if not math.isfinite(lo):
         return text
     return f"{text} [{lo:{sign}.{digits}f}, {hi:{sign}.{digits}f}]"
+
+
+def _density(dens: str) -> str:
+    return f"{100 * float(dens):.0f} %"
 
 
 def _reading(ci) -> str:
@@ -631,7 +641,7 @@ def readme_section(numbers: dict) -> str:
     for k in KS[1:]:
         e, p = ours[_improved(k, "exact")], ours[_improved(k, "paper")]
         pl, _, pi, _ = PAPER_TABLE1[k]
-        lines.append(f"  k = {_k(k)}: {e['length']:.2f} / {e['inflection_points']:.0f}; "
+        lines.append(f"  - k = {_k(k)}: {e['length']:.2f} / {e['inflection_points']:.0f}; "
                      f"{p['length']:.2f} / {p['inflection_points']:.0f} (paper {pl:.2f} / "
                      f"{pi}).")
     for mode in ("exact", "paper"):
@@ -640,7 +650,7 @@ def readme_section(numbers: dict) -> str:
         differ = [f"{key.split('|')[2].replace('_', ' ')} at k = {key.split('|')[0]} "
                   f"({directions[key][1]}, paper {directions[key][0]})"
                   for key in keys if key not in agree]
-        lines.append(f"  Against k = 0, {mode} mode: {len(agree)} of {len(keys)} directions "
+        lines.append(f"  - Against k = 0, {mode} mode: {len(agree)} of {len(keys)} directions "
                      "agree" + (f"; differ: {', '.join(differ)}." if differ else "."))
     lines.append("- **Node counts**: Table 1 counts a path's cells without start and goal "
                  "(30.38 = 13 √2 + 12 is 26 cells, the paper's 24 nodes), Table 2 with both "
@@ -671,7 +681,7 @@ def readme_section(numbers: dict) -> str:
             continue
         lines.append(
             f"- **Over {st.get('astar', {}).get('maps', run['maps'])} random 20 × 20 maps at "
-            f"{float(dens):.0%}** (mean, 95 % interval): exact mode k = 2 has "
+            f"{_density(dens)}** (mean, 95 % interval): exact mode k = 2 has "
             f"{mean('improved_k2_exact'):.2f} inflection points per path against "
             f"{mean('textbook'):.2f} for textbook A\\* and {mean('astar'):.2f} for the jump "
             f"point basic A\\*: {_ci(vs_t['inflection_points'])} against textbook, "
@@ -684,7 +694,7 @@ def readme_section(numbers: dict) -> str:
         fair = [paired.get(f"improved_k2_{m}+rk4 vs astar+rk4", {}).get("length")
                 for m in ("exact", "paper")]
         if rk and all(fair):
-            lines.append(f"- **Smoothing, {float(dens):.0%}**: RK4 alone changes basic A\\* "
+            lines.append(f"- **Smoothing, {_density(dens)}**: RK4 alone changes basic A\\* "
                          f"lengths by {_ci(rk)}; improved A\\* k = 2 + RK4 against basic A\\* "
                          f"+ RK4: {_ci(fair[0])} (exact mode, {_reading(fair[0])}), "
                          f"{_ci(fair[1])} (paper mode, {_reading(fair[1])}).")
@@ -695,7 +705,7 @@ def readme_section(numbers: dict) -> str:
         if rrt and grid:
             free = {p: entries[f"rrtstar+{p}"] for p in ("none", "rk4")
                     if f"rrtstar+{p}" in entries}
-            lines.append(f"- **RRT\\* at {float(dens):.0%}** ({run['time_limit']:g} s, the "
+            lines.append(f"- **RRT\\* at {_density(dens)}** ({run['time_limit']:g} s, the "
                          f"first {rrt['runs']} maps): mean length {rrt['length'][0]:.1f} (basic "
                          f"A\\*: {grid['length'][0]:.1f} over all {grid['maps']} maps); "
                          "collision-free as continuous curves: "
