@@ -269,7 +269,8 @@ def _demo_overview(maps: list[tuple], stats: dict, path: Path) -> Path:
             ax.legend(fontsize=7, loc="upper left")
     dens = "0.3" if "0.3" in stats else sorted(stats)[-1]
     for row, field in enumerate(("inflection_points", "length")):
-        draw_ksweep(fig.add_subplot(grid_spec[row, 2:]), stats[dens], field, dens)
+        draw_ksweep(fig.add_subplot(grid_spec[row, 2:]), stats[dens], field, dens,
+                    legend=field == "inflection_points")
     fig.suptitle("The paper's four maps (left) and the same k sweep over many random maps "
                  "(right): one map cannot show the effect, the mean can", fontsize=12)
     fig.tight_layout()

@@ -494,11 +494,11 @@ def draw_ksweep(ax, planners: dict, field: str, density: str, *, legend: bool = 
     ax.set_xlabel("k (angle penalty scale)", fontsize=10)
     ax.set_ylabel(label, fontsize=10)
     n = max((e["maps"] for e in planners.values()), default=0)
-    ax.set_title(f"{float(density):.0%} obstacles, {n} maps: {label}", fontsize=11)
+    ax.set_title(f"{_density(density)} obstacles, {n} maps: {label}", fontsize=11)
     ax.tick_params(labelsize=9)
     ax.grid(alpha=0.3)
-    if legend:
-        ax.legend(fontsize=8, loc="best")
+    if legend:  # lower left is free where inflection points fall with k
+        ax.legend(fontsize=8, loc="lower left")
 
 
 def ksweep_figure(stats, path: str | Path, *, note: str = "") -> Path:
@@ -511,7 +511,10 @@ def ksweep_figure(stats, path: str | Path, *, note: str = "") -> Path:
     fig = Figure(figsize=(11, 3.6 * len(dens) + 0.6))
     for row, d in enumerate(dens):
         for col, field in enumerate(KSWEEP_METRICS):
-            draw_ksweep(fig.add_subplot(len(dens), 2, 2 * row + col + 1), stats[d], field, d)
+            # one legend per row, on the inflection points (the length panel's curves would
+            # sit under it; the colours are the same)
+            draw_ksweep(fig.add_subplot(len(dens), 2, 2 * row + col + 1), stats[d], field, d,
+                        legend=field == "inflection_points")
     fig.suptitle("Improved A* against k over random 20 x 20 maps (mean, 95 % interval)"
                  + (f"\n{note}" if note else ""), fontsize=12)
     fig.tight_layout()
