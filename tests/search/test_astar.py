@@ -201,7 +201,7 @@ def test_textbook_astar_is_optimal_against_dijkstra(diagonal):
     for occ, start, goal in random_problems(120, seed=40 + cut, max_side=18):
         grid = GridMap(occ)
         ref = plain_dijkstra(occ, start, goal, cut)
-        for heuristic in ("euclidean", "octile"):
+        for heuristic in ("euclidean", "octile", "landmarks"):
             r = plan(grid, start, goal, method="textbook", diagonal=diagonal, heuristic=heuristic)
             assert r.found == (ref != math.inf)
             if r.found:

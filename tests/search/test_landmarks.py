@@ -123,5 +123,5 @@ def test_landmark_bad_input():
     with pytest.raises(PlanningError, match="no free cell"):
         Landmarks.build(GridMap(np.ones((4, 4), bool)))
     for kwargs in (dict(method="improved"), dict(method="theta*")):
-        with pytest.raises(PlanningError, match="method='astar' and paper mode only"):
+        with pytest.raises(PlanningError, match="method='astar', 'textbook' and paper mode only"):
             plan(grid, (0, 0), (4, 4), heuristic="landmarks", **kwargs)
