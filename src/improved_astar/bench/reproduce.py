@@ -85,7 +85,8 @@ class Stage:
     pipelines: tuple[str, ...]
     runs: int
     time_limit: float
-    figures: bool
+    #: paths figures the stage's sweep draws (besides its box plots); None: no figures
+    path_figures: int | None
 
 
 def _k(k) -> str:
@@ -103,15 +104,15 @@ def stages(maps: int, comparator_maps: int, runs: int, time_limit: float) -> lis
     k2 = (_improved(2, "paper"), _improved(2, "exact"))
     return [
         Stage("table1", ("paper:random30",), (*BASELINES, *improved), ("none",), runs, 1.0,
-              True),
+              12),
         Stage("table2", tuple(f"paper:{m}" for m in PAPER_TABLE2),
               ("astar", "improved_k2_paper", "improved_k2_exact"), ("none", "rk4"), runs, 1.0,
-              True),
-        Stage("random", rand, (*BASELINES, *k2), ("none", "rk4"), 1, 1.0, True),
+              12),
+        Stage("random", rand, (*BASELINES, *k2), ("none", "rk4"), 1, 1.0, 0),
         Stage("ksweep", rand, tuple(p for p in improved if p not in k2), ("none",), 1, 1.0,
-              False),
+              None),
         Stage("comparators", comp, ("thetastar", "rrtstar", "prm"), COMPARATOR_PIPES, 1,
-              time_limit, True),
+              time_limit, 0),
     ]
 
 
@@ -795,7 +796,8 @@ def reproduce(out_dir: str | Path, engine, *, maps: int = 500, comparator_maps: 
                          time_limit=s.time_limit,
                          paper_dir=None if paper_dir is None else str(paper_dir))
         result = run_sweep(jobs, out / s.name, engine, progress=progress,
-                           report_options={"figures": s.figures})
+                           report_options={"figures": s.path_figures is not None,
+                                           "max_path_figures": s.path_figures or 0})
         if result.ran:
             timing[s.name] = timing.get(s.name, 0.0) + time.perf_counter() - t_stage
             timing_file.write_text(json.dumps(timing, indent=1) + "\n", encoding="utf-8")
