@@ -30,6 +30,8 @@ The paper's Table 1 counts the cells without start and goal (its k = 0 row: leng
 
 The maps are ours (the paper's are not published), so what can be compared is the direction
 and rough size of each effect; the report says, claim by claim, whether ours agree.
+``timing.json`` keeps each stage's running time, summed over the invocations that ran some of
+its jobs (a resume adds its own, a rebuild nothing): the section's duration.
 ``readme_section.md`` is the README's "Where we agree with the paper", rendered by
 :func:`readme_section` from ``numbers.json``; ``improved-astar reproduce --update-readme``
 writes both into the repository (``docs/reproduction.json`` and the README block between
@@ -238,12 +240,15 @@ def _table1(rows, choice: dict) -> tuple[list[str], list[str], dict]:
         l0, l10 = ours[_improved(0, mode)]["length"], ours[_improved(10, mode)]["length"]
         claims.append(f"- Table 1, {mode} mode: {agree} of {total} directions (each k > 0 "
                       f"against k = 0, inflections and length) agree with the paper's.")
-        claims.append(f"- Inflection points fall as k grows (paper 13 -> 8), {mode} mode "
+        claims.append(f"- Inflection points fall as k grows (paper {PAPER_TABLE1[0][2]} -> "
+                      f"{PAPER_TABLE1[10][2]}), {mode} mode "
                       f"{_f(i0, 0)} -> {_f(i10, 0)}: {_verdict(i10 < i0)}.")
-        claims.append(f"- Length grows for large k (paper 30.38 -> 33.31), {mode} mode "
+        claims.append(f"- Length grows for large k (paper {PAPER_TABLE1[0][0]:.2f} -> "
+                      f"{PAPER_TABLE1[10][0]:.2f}), {mode} mode "
                       f"{_f(l0)} -> {_f(l10)}: {_verdict(l10 > l0 + 1e-9)}.")
     t = [ours[_improved(k, "paper")]["time_ms"] for k in KS]
-    claims.append(f"- Search time grows with k (paper 28 -> 56 ms), paper mode "
+    claims.append(f"- Search time grows with k (paper {PAPER_TABLE1[0][3]:.0f} -> "
+                  f"{PAPER_TABLE1[10][3]:.0f} ms), paper mode "
                   f"{_f(t[0], 3)} -> {_f(t[-1], 3)} ms: {_verdict(t[-1] > t[0])}.")
     numbers = {"ours": ours, "directions": {"|".join(key): list(v)
                                             for key, v in directions.items()}}
