@@ -33,9 +33,12 @@ def test_families_come_from_the_planner_files_in_order_of_k():
     from improved_astar.bench.configs import PlannerConfig
 
     extra = [PlannerConfig(f"new_k{k}", "grid", {"method": "astar", "k": k}) for k in (1, 0)]
+    assert fams["textbook A*"].planners == ("textbook",)
     new = families([*load_planners(PLANNERS), PlannerConfig("tb", "grid",
-                                                            {"method": "textbook"})])
-    assert [f.planners for f in new if f.label == "textbook"] == [("tb",)]
+                                                            {"method": "textbook"}),
+                    PlannerConfig("fs", "grid", {"method": "future-search"})])
+    assert fams["textbook A*"] == {f.label: f for f in new}["textbook A*"]  # default only
+    assert [f.planners for f in new if f.label == "future-search"] == [("fs",)]
     assert families(extra) == []  # basic A*: only its default configuration
 
 

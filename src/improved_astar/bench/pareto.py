@@ -56,10 +56,14 @@ class Family:
     marker: str
 
 
+_PLAIN = {"astar": "astar", "textbook": "textbook", "theta*": "thetastar"}  # method: config
+
+
 def families(configs) -> list[Family]:
     """The figure's families from planner configurations (``configs``: PlannerConfig list):
     one per grid method (per mode for ``improved``), its configurations in order of k; basic
-    A* and Theta* by their default configurations (``astar``, ``thetastar``) only."""
+    A*, textbook A* and Theta* by their default configurations (``astar``, ``textbook``,
+    ``thetastar``) only."""
     groups: dict[str, list] = defaultdict(list)
     for c in configs:
         if c.type != "grid":
@@ -71,13 +75,14 @@ def families(configs) -> list[Family]:
         else:
             groups[method].append(c)
     style = {"astar": ("basic A*", "tab:blue", "s"),
+             "textbook": ("textbook A*", "tab:cyan", "P"),
              "improved A*, paper mode": ("improved A*, paper mode (k sweep)", "tab:orange", "v"),
              "improved A*, exact mode": ("improved A*, exact mode (k sweep)", "tab:red", "^"),
              "theta*": ("Theta*", "tab:green", "D"),
              "improved-theta*": ("improved Theta* (k sweep)", "tab:purple", "o"),
              "improved-visibility": ("improved visibility, optimal (k sweep)", "tab:brown",
                                      "*")}
-    spare = iter(zip(("tab:cyan", "tab:olive", "tab:pink", "tab:gray", "black"), "hp<>8"))
+    spare = iter(zip(("tab:olive", "tab:pink", "tab:gray", "black"), "hp<>8"))
     for key in groups:  # a method of the configurations this module does not know yet
         if key not in style:
             color, marker = next(spare, ("black", "."))
@@ -85,8 +90,8 @@ def families(configs) -> list[Family]:
     out = []
     for key, (label, color, marker) in style.items():
         cs = groups.get(key, [])
-        if key in ("astar", "theta*"):  # the plain searches: their one default configuration
-            cs = [c for c in cs if c.name in ("astar", "thetastar")][:1]
+        if key in _PLAIN:  # the plain searches: their one default configuration
+            cs = [c for c in cs if c.name == _PLAIN[key]][:1]
         cs = sorted(cs, key=lambda c: float(c.params.get("k", 0.0)))
         if cs:
             out.append(Family(label, tuple(c.name for c in cs),

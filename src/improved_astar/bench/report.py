@@ -21,7 +21,7 @@ import numpy as np
 
 from ..metrics import METRICS, metric
 
-__all__ = ["add_error_table", "csv_rows", "mean_ci", "median_ci", "write_csv",
+__all__ = ["add_error_table", "box_figure", "csv_rows", "mean_ci", "median_ci", "write_csv",
            "write_figures", "write_summary"]
 
 _STATUS = ("unknown", "invalid start", "invalid goal", "unrecognized goal type", "timeout",
@@ -251,26 +251,126 @@ def _path_figure(problem, recs: list[dict[str, Any]], pipelines: list[str], path
     return _save(fig, path)
 
 
-def _box_figure(family: str, groups, path: Path) -> Path:
-    from matplotlib.figure import Figure
+def _log_axis(ax) -> None:
+    """A log y axis labelled in plain numbers (0.5, 2, 10), and its minor ticks 2 and 5 too
+    when the axis spans less than about two and a half decades."""
+    from matplotlib.ticker import FuncFormatter, NullFormatter
 
-    metrics = [TIME_COLUMNS[0]] + [(m.name, m.heading, 1) for m in map(metric, (
-        "length", "inflection_points", "total_turning", "max_curvature", "min_clearance"))]
-    labels = [f"{p}\n{q}" for p, q in groups]
-    fig = Figure(figsize=(max(8.0, 0.55 * len(labels) * 2), 9))
-    for i, (field, title, scale) in enumerate(metrics):
-        ax = fig.add_subplot(3, 2, i + 1)
-        data = []
-        for rs in groups.values():
-            vals = [_float(r.get(field)) for r in rs if r.get("length") is not None]
-            data.append([v * scale for v in vals if v is not None] or [math.nan])
-        ax.boxplot(data, showfliers=True)
-        ax.set_xticks(range(1, len(labels) + 1), labels, rotation=90, fontsize=6)
-        ax.set_title(title, fontsize=9)
-        ax.tick_params(axis="y", labelsize=7)
-    fig.suptitle(family, fontsize=10)
-    fig.tight_layout()
-    return _save(fig, path)
+    ax.set_yscale("log")
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    lo, hi = ax.get_ylim()
+
+    def two_and_five(v, _):
+        lead = round(v / 10 ** math.floor(math.log10(v))) if v > 0 else 0
+        return f"{v:g}" if lead in (2, 5) else ""
+
+    ax.yaxis.set_minor_formatter(FuncFormatter(two_and_five) if hi / lo < 300
+                                 else NullFormatter())
+
+
+def _clip_far_outliers(ax, groups: list[list[float]]) -> None:
+    """A few values far beyond every box's whiskers (a curvature of 1000 at one sharp corner)
+    would squash the boxes: limit the axis to the whiskers' span (plus half of it) and say
+    how many values are off it. Boxes and whiskers are never cut."""
+    tops, bottoms = [], []
+    for vals in groups:
+        q1, q3 = np.percentile(vals, [25, 75])
+        reach = 1.5 * (q3 - q1)
+        tops.append(max(v for v in vals if v <= q3 + reach))
+        bottoms.append(min(v for v in vals if v >= q1 - reach))
+    top, bottom = max(tops), min(bottoms)
+    span = top - bottom
+    hi, lo = top + 0.5 * span, bottom - 0.5 * span
+    out = sum(1 for vals in groups for v in vals if not lo <= v <= hi)
+    if span > 0 and out:
+        ax.set_ylim(max(lo, min(min(g) for g in groups)) - 0.03 * span,
+                    min(hi, max(max(g) for g in groups)) + 0.03 * span)
+        ax.text(0.99, 0.97, f"{out} values off the axis", transform=ax.transAxes,
+                ha="right", va="top", fontsize=8, color="0.3")
+
+
+#: The box plots' panels after the two times: path metrics from the registry.
+BOX_METRICS = ("length", "inflection_points", "total_turning", "max_curvature", "min_clearance")
+
+
+def _box_figure(family: str, groups, path: Path) -> Path:
+    return _save(box_figure(family, groups), path)
+
+
+def box_figure(family: str, groups):
+    """The box plots of one problem family: one panel per metric, planners along x, one box
+    per pipeline in its colour. The planning time (the same run whatever the pipeline) is one
+    box per planner, each run counted once; times are on a log axis; the smoothing time
+    leaves out the pipeline ``none``.
+
+    ``groups``: ``{(planner, pipeline): [csv rows]}`` (:func:`csv_rows`). Returns the
+    matplotlib Figure (no pyplot state).
+    """
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Patch
+
+    planners = list(dict.fromkeys(p for p, _ in groups))
+    pipelines = list(dict.fromkeys(q for _, q in groups))
+    colours = {q: f"C{i % 10}" for i, q in enumerate(pipelines)}
+    smoothing = [q for q in pipelines if q != "none"]
+    panels = [(TIME_COLUMNS[0], None, True)]  # (column, pipelines or None = per planner, log)
+    if smoothing:
+        panels.append((TIME_COLUMNS[1], smoothing, True))
+    panels += [((m.name, m.heading, 1), pipelines, False) for m in map(metric, BOX_METRICS)]
+    ncols = 2 if len(planners) * len(pipelines) <= 12 else 1
+    nrows = math.ceil(len(panels) / ncols)
+    width = max(6.0, min(26.0, 0.45 * len(planners) * max(len(pipelines), 2) + 2.0))
+    fig = Figure(figsize=(width * ncols, 3.3 * nrows + 0.8))
+    for i, ((field, title, scale), pipes, log) in enumerate(panels):
+        ax = fig.add_subplot(nrows, ncols, i + 1)
+        boxes, face = [], []
+        for j, planner in enumerate(planners):
+            if pipes is None:  # one run, one planning time: each job once
+                seen, vals = set(), []
+                for (p, _), rs in groups.items():
+                    for r in rs if p == planner else ():
+                        if r["job_id"] not in seen and r.get("plan_time") is not None:
+                            seen.add(r["job_id"])
+                            vals.append(float(r["plan_time"]) * scale)
+                series = [(vals, "0.6", 0.0, 0.6)]
+            else:
+                w = 0.8 / len(pipes)
+                series = []
+                for n, q in enumerate(pipes):
+                    rs = groups.get((planner, q), [])
+                    vals = [_float(r.get(field)) for r in rs if r.get("length") is not None]
+                    series.append(([v * scale for v in vals if v is not None], colours[q],
+                                   (n - (len(pipes) - 1) / 2) * w, w * 0.9))
+            for vals, colour, offset, w in series:
+                if log:
+                    vals = [v for v in vals if v > 0]
+                if vals:
+                    boxes.append((vals, j + offset, w))
+                    face.append(colour)
+        for (vals, x, w), colour in zip(boxes, face, strict=True):
+            bp = ax.boxplot([vals], positions=[x], widths=[w], patch_artist=True,
+                            showfliers=True, flierprops={"markersize": 2.5, "alpha": 0.5},
+                            medianprops={"color": "black", "gid": "median"})
+            bp["boxes"][0].set_facecolor(colour)
+            if np.percentile(vals, 25) == np.percentile(vals, 75):  # no box: show it as a line
+                bp["medians"][0].set(color=colour, linewidth=4)
+        if log:
+            _log_axis(ax)
+        elif boxes:
+            _clip_far_outliers(ax, [vals for vals, _, _ in boxes])
+        ax.set_xlim(-0.6, len(planners) - 0.4)
+        long = max((len(p) for p in planners), default=0) * len(planners) > 9 * width
+        ax.set_xticks(range(len(planners)), planners, fontsize=9,
+                      rotation=30 if long else 0, ha="right" if long else "center")
+        ax.set_title(title + (" (each run once)" if pipes is None else ""), fontsize=10)
+        ax.tick_params(axis="y", labelsize=9)
+        ax.grid(axis="y", alpha=0.3)
+    fig.legend(handles=[Patch(facecolor=colours[q], label=q) for q in pipelines],
+               title="pipeline", loc="upper right", ncol=min(len(pipelines), 5), fontsize=9,
+               title_fontsize=9)
+    fig.suptitle(family, fontsize=12, x=0.02, ha="left")
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / (3.3 * nrows + 0.8)))
+    return fig
 
 
 def _k_sweep_figure(family: str, rows: list[dict[str, Any]], params: dict[str, dict],

@@ -45,13 +45,15 @@ MAX_EPSILON = 1000.0
 
 
 class Method(Option):
-    """``astar``: basic A* (eq. 1-2); ``improved``: the angle-change penalty (eq. 3-5);
-    ``theta*``: any-angle Theta*; ``improved-theta*``: Theta* with the angle-change penalty
-    at each vertex of its any-angle path; ``improved-visibility``: the same objective solved
-    exactly on the visibility graph of cell centres, for small maps (both beyond the
-    paper)."""
+    """``astar``: basic A* (eq. 1-2, run as jump point search without corner cutting);
+    ``textbook``: basic A* over every cell (eq. 1-2 as textbooks write it, open and closed
+    cell states); ``improved``: the angle-change penalty (eq. 3-5); ``theta*``: any-angle
+    Theta*; ``improved-theta*``: Theta* with the angle-change penalty at each vertex of its
+    any-angle path; ``improved-visibility``: the same objective solved exactly on the
+    visibility graph of cell centres, for small maps (both beyond the paper)."""
 
     ASTAR = "astar"
+    TEXTBOOK = "textbook"
     IMPROVED = "improved"
     THETA_STAR = "theta*"
     IMPROVED_THETA_STAR = "improved-theta*"
@@ -127,8 +129,8 @@ class SearchOptions:
     diagonal : Diagonal
         The diagonal rule (default ``no-corner-cutting``).
     heuristic : Heuristic
-        For ``astar`` and paper mode (default ``octile``); the other searches use their own,
-        and ``landmarks`` is refused for them.
+        For ``astar``, ``textbook`` and paper mode (default ``octile``); the other searches
+        use their own, and ``landmarks`` is refused for them.
     epsilon : float
         Exact mode's suboptimality bound in ``[1, MAX_EPSILON]`` (default 1: optimal): a
         weighted A* (the heuristic times epsilon, no state expanded twice) returns a path
@@ -149,10 +151,10 @@ class SearchOptions:
         if self.method is Method.IMPROVED:
             object.__setattr__(self, "mode", self.check("mode", self.mode))
         if self.heuristic is Heuristic.LANDMARKS and not (
-                self.method is Method.ASTAR or (self.method is Method.IMPROVED
-                                                and self.mode is Mode.PAPER)):
-            raise ParameterError("heuristic='landmarks' is for method='astar' and paper mode "
-                                 "only")
+                self.method in (Method.ASTAR, Method.TEXTBOOK) or (
+                    self.method is Method.IMPROVED and self.mode is Mode.PAPER)):
+            raise ParameterError("heuristic='landmarks' is for method='astar', 'textbook' and "
+                                 "paper mode only")
 
     @staticmethod
     def check(name: str, value: object):
