@@ -32,7 +32,10 @@ curvature
 clearance
     Distance (map units) from the path, as a continuous curve, to the nearest obstacle
     square (see :mod:`improved_astar.smoothing.distance`). The map border does not count: paths that
-    start in a corner cell would otherwise all score 0.5.
+    start in a corner cell would otherwise all score 0.5. ``min_clearance`` is its minimum
+    along the path, ``mean_clearance`` its mean over arc length (how far from the obstacles
+    the path runs on average; a path that passes one corner closely but otherwise keeps
+    away scores low on the first and high on the second).
 smoothness
     Total turning divided by length (radians per map unit): the mean absolute curvature. It
     is zero for a straight line, does not change when collinear points are inserted or a
@@ -60,6 +63,7 @@ __all__ = [
     "key_waypoints",
     "max_curvature",
     "max_turning",
+    "mean_clearance",
     "metric",
     "min_clearance",
     "path_length",
@@ -178,6 +182,27 @@ def min_clearance(path, grid: GridMap, *, spacing: float = 0.01) -> float:
     return float(DistanceField.of(grid, border_is_obstacle=False).distance(samples).min())
 
 
+def mean_clearance(path, grid: GridMap, *, spacing: float = 0.01) -> float:
+    """Mean distance from the polyline to the obstacle squares over its arc length (inf on
+    an empty map; the distance at the point for a single point).
+
+    The polyline is sampled every ``spacing`` map units (vertices included) and the distance
+    integrated with the trapezoidal rule, whose error is below ``spacing / 2`` (distance is
+    1-Lipschitz). The map border does not count, as for :func:`min_clearance`.
+    """
+    from .smoothing.distance import DistanceField
+
+    p = _points(path)
+    if spacing <= 0 or not math.isfinite(spacing):
+        raise ParameterError(f"spacing must be a positive number, got {spacing}")
+    samples = resample(p, spacing)
+    d = DistanceField.of(grid, border_is_obstacle=False).distance(samples)
+    if len(samples) < 2 or not np.all(np.isfinite(d)):
+        return float(d.mean()) if np.all(np.isfinite(d)) else math.inf
+    step = np.linalg.norm(np.diff(samples, axis=0), axis=1)
+    return float(np.sum(0.5 * (d[1:] + d[:-1]) * step) / step.sum())
+
+
 def resample(path, spacing: float) -> np.ndarray:
     """Points along the polyline at most ``spacing`` apart, every vertex included."""
     p = _points(path)
@@ -244,6 +269,8 @@ METRICS: tuple[Metric, ...] = (
            "REAL", 2),
     Metric("min_clearance", lambda path, grid: min_clearance(path, grid), "min clearance",
            "cells", "clearance", "REAL", 2, needs_grid=True),
+    Metric("mean_clearance", lambda path, grid: mean_clearance(path, grid), "mean clearance",
+           "cells", "mean clr", "REAL", 2, needs_grid=True),
     Metric("smoothness", _of_path(smoothness), "smoothness", "rad/cell", "smooth", "REAL", 3),
 )
 _BY_NAME = {m.name: m for m in METRICS}

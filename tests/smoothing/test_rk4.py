@@ -57,7 +57,7 @@ def test_force_terms_follow_their_formulas():
     grid = GridMap(occ)
     p0 = np.array([[1.0, 2.0], [2.0, 3.0], [4.7, 4.0], [3.0, 6.0]])
     p = p0 + np.array([[0.0, 0.0], [0.2, -0.1], [0.0, 0.0], [0.0, 0.0]])
-    f = force_terms(p, p0, grid, alpha=0.1, beta=0.3, gamma=0.6, radius=0.5)
+    f = force_terms(p, p0, grid, "paper", alpha=0.1, beta=0.3, gamma=0.6, radius=0.5)
     np.testing.assert_allclose(f["attract"], 0.1 * (p0 - p))
     np.testing.assert_allclose(f["smooth"][1], 0.3 * (p[0] + p[2] - 2 * p[1]))
     np.testing.assert_allclose(f["smooth"][2], 0.3 * (p[1] + p[3] - 2 * p[2]))

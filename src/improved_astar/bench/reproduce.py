@@ -47,6 +47,9 @@ PAPER_TABLE2 = {"single_obstacle": (29.21, 28.08, 24, 13),
                 "narrow_channel": (37.56, 35.57, 34, 32),
                 "random20": (29.21, 28.14, 24, 15)}
 DENSITIES = (0.2, 0.3)
+#: The smoother of the paper's experiments (table2, random): the ``paper`` preset, eq. 6-9
+#: literally (no clearance constraint), so the reproduction runs the paper's method.
+RK4_PIPE = "rk4_paper"
 COMPARATOR_PIPES = ("none", "rk4", "reduceVertices", "smoothBSpline", "reduceVertices+rk4")
 
 
@@ -72,10 +75,10 @@ def stages(maps: int, comparator_maps: int, runs: int, time_limit: float) -> lis
     return [
         Stage("table1", ("paper:random30",), improved, ("none",), runs, 1.0, True),
         Stage("table2", tuple(f"paper:{m}" for m in PAPER_TABLE2),
-              ("astar", "improved_k2_paper", "improved_k2_exact"), ("none", "rk4"), runs, 1.0,
+              ("astar", "improved_k2_paper", "improved_k2_exact"), ("none", RK4_PIPE), runs, 1.0,
               True),
         Stage("random", rand, ("astar", "improved_k2_paper", "improved_k2_exact"),
-              ("none", "rk4"), 1, 1.0, False),
+              ("none", RK4_PIPE), 1, 1.0, False),
         Stage("comparators", comp, ("thetastar", "rrtstar", "prm"), COMPARATOR_PIPES, 1,
               time_limit, False),
     ]
@@ -173,8 +176,8 @@ def _table2(rows) -> tuple[list[str], list[str]]:
     for name, (lb, la, nb, na) in PAPER_TABLE2.items():
         spec = f"paper:{name}"
         basic = g.get((spec, "astar", "none"), [])
-        imp_p = g.get((spec, "improved_k2_paper", "rk4"), [])
-        imp_e = g.get((spec, "improved_k2_exact", "rk4"), [])
+        imp_p = g.get((spec, "improved_k2_paper", RK4_PIPE), [])
+        imp_e = g.get((spec, "improved_k2_exact", RK4_PIPE), [])
         imp_raw = g.get((spec, "improved_k2_paper", "none"), [])
         ob, oa_p, oa_e = (_median(basic, "length"), _median(imp_p, "length"),
                           _median(imp_e, "length"))
@@ -243,12 +246,12 @@ def _random(rows) -> tuple[list[str], list[str]]:
         fam = f"random:20x20:{d:g}"
         rs = [r for r in rows if r["family"] == fam]
         for base, other in ((("astar", "none"), ("improved_k2_paper", "none")),
-                            (("astar", "none"), ("improved_k2_paper", "rk4")),
+                            (("astar", "none"), ("improved_k2_paper", RK4_PIPE)),
                             (("astar", "none"), ("improved_k2_exact", "none")),
-                            (("astar", "none"), ("improved_k2_exact", "rk4")),
-                            (("astar", "none"), ("astar", "rk4")),
-                            (("astar", "rk4"), ("improved_k2_paper", "rk4")),
-                            (("astar", "rk4"), ("improved_k2_exact", "rk4"))):
+                            (("astar", "none"), ("improved_k2_exact", RK4_PIPE)),
+                            (("astar", "none"), ("astar", RK4_PIPE)),
+                            (("astar", RK4_PIPE), ("improved_k2_paper", RK4_PIPE)),
+                            (("astar", RK4_PIPE), ("improved_k2_exact", RK4_PIPE))):
             ch = {f: _paired(rs, base, other, f)
                   for f in ("length", "key_waypoints", "inflection_points")}
             raw = other[1] == "none"
@@ -257,7 +260,7 @@ def _random(rows) -> tuple[list[str], list[str]]:
                              f"{_mci(ch['key_waypoints']) if raw else 'n/a'} | "
                              f"{_mci(ch['inflection_points']) if raw else 'n/a'} |")
         for mode in ("paper", "exact"):
-            ml, _, hl = mean_ci(_paired(rs, ("astar", "none"), (f"improved_k2_{mode}", "rk4"),
+            ml, _, hl = mean_ci(_paired(rs, ("astar", "none"), (f"improved_k2_{mode}", RK4_PIPE),
                                         "length"))
             mk, _, hk = mean_ci(_paired(rs, ("astar", "none"), (f"improved_k2_{mode}", "none"),
                                         "key_waypoints"))
@@ -266,7 +269,7 @@ def _random(rows) -> tuple[list[str], list[str]]:
                           f"{_verdict(hl < 0)}; key waypoints of the improved path "
                           f"{_f(mk)} % (paper: -37.50 % nodes): {_verdict(hk < 0)}.")
             # what the paper does not separate: the smoother alone shortens basic A* too
-            fair = mean_ci(_paired(rs, ("astar", "rk4"), (f"improved_k2_{mode}", "rk4"),
+            fair = mean_ci(_paired(rs, ("astar", RK4_PIPE), (f"improved_k2_{mode}", RK4_PIPE),
                                    "length"))
             if fair[1] > 0:
                 reading = ("longer, so the shortening is the smoother's, not the penalty's")
@@ -330,7 +333,7 @@ def _figures(out: Path, st: dict[str, Stage]) -> list[Path]:
         p = load_problem(f"paper:{name}")
         fig, axes = plt.subplots(1, 2, figsize=(12, 6))
         before = _first(recs, p.spec, "astar")
-        after = _first(recs, p.spec, "improved_k2_paper", "rk4")
+        after = _first(recs, p.spec, "improved_k2_paper", RK4_PIPE)
         plot_paths(p.grid, {} if before is None else {"basic A*": before}, start=p.start,
                    goal=p.goal, title="(a) before: basic A*", ax=axes[0])
         plot_paths(p.grid, {} if after is None else {"improved A* (k=2) + RK4": after},

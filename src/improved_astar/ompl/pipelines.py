@@ -21,8 +21,10 @@ __all__ = ["STAGES", "SimplifyReport", "Stage", "StageResult", "simplify_path"]
 
 
 class Stage(Option):
-    """A simplifier stage: OMPL's ``PathSimplifier`` stages by their method names, and ``rk4``
-    (:class:`~improved_astar.ompl.rk4_stage.RK4Smoother`)."""
+    """A simplifier stage: OMPL's ``PathSimplifier`` stages by their method names, ``rk4``
+    (:class:`~improved_astar.ompl.rk4_stage.RK4Smoother`, default parameters: the clearance
+    constraint keeps the input's clearance) and ``rk4_paper`` (the same with the ``paper``
+    preset, eq. 6-9 literally, no clearance constraint)."""
 
     REDUCE_VERTICES = "reduceVertices"
     PARTIAL_SHORTCUT_PATH = "partialShortcutPath"
@@ -30,6 +32,7 @@ class Stage(Option):
     PERTURB_PATH = "perturbPath"
     COLLAPSE_CLOSE_VERTICES = "collapseCloseVertices"
     RK4 = "rk4"
+    RK4_PAPER = "rk4_paper"
 
 
 #: Stage names :func:`simplify_path` accepts, in :class:`Stage` order.
@@ -80,7 +83,8 @@ def simplify_path(
     ``partialShortcutPath``, ``smoothBSpline``, ``perturbPath``, ``collapseCloseVertices``)
     with ``"rk4"`` (an :class:`RK4Smoother`: pass one as ``rk4``, or its
     :class:`~improved_astar.smoothing.rk4.RK4Params` or a dict of overrides; ``grid``/``world``
-    give it its repulsion). ``stage_options`` maps a stage name to keyword arguments for it
+    give it its repulsion) and ``"rk4_paper"`` (the ``paper`` preset, with a dict ``rk4``'s
+    overrides). ``stage_options`` maps a stage name to keyword arguments for it
     (``perturbPath`` needs ``stepSize``; default: 4 motion-check steps). Unknown names raise
     :class:`~improved_astar.errors.ParameterError` listing the valid ones.
     Returns a :class:`SimplifyReport` with each stage's time and whether it changed the path.
@@ -105,9 +109,15 @@ def simplify_path(
         else:
             smoother = RK4Smoother(si, grid=grid, world=world, **dict(rk4 or {}),
                                    **options.get("rk4", {}))
+    paper = None
+    if "rk4_paper" in names:  # the paper preset, with the same overrides
+        overrides = dict(options.get("rk4_paper", {}))
+        if isinstance(rk4, dict):
+            overrides = {**rk4, **overrides}
+        paper = RK4Smoother(si, "paper", grid=grid, world=world, **overrides)
     report = SimplifyReport()
     for name in names:
-        if name != "rk4" and path.getStateCount() < 2:
+        if name not in ("rk4", "rk4_paper") and path.getStateCount() < 2:
             # a single state (plan() with start == goal) is as simple as it gets, and OMPL's
             # perturbPath crashes the interpreter on it (RK4Smoother passes it through)
             report.stages.append(StageResult(name, 0.0, False, path.getStateCount(),
@@ -116,9 +126,10 @@ def simplify_path(
         before = path_to_array(path)
         kwargs = dict(options.get(name, {}))
         t0 = time.perf_counter()
-        if name == "rk4":
-            result = smoother.smooth(path)
-            report.rk4.append(smoother.last_report)
+        if name in ("rk4", "rk4_paper"):
+            stage = smoother if name == "rk4" else paper
+            result = stage.smooth(path)
+            report.rk4.append(stage.last_report)
         elif name == "perturbPath":
             step = kwargs.pop("stepSize", None)
             if step is None:

@@ -14,8 +14,16 @@ from .._enum import choice
 from ..errors import ParameterError
 from ..maps import GridMap
 from ..smoothing.checkers import GridChecker
-from ..smoothing.rk4 import InvalidInput, RK4Params, RK4Report, resample_path, smooth_resampled
+from ..smoothing.rk4 import (
+    InvalidInput,
+    RK4Params,
+    RK4Report,
+    as_params,
+    resample_path,
+    smooth_resampled,
+)
 from .spaces import array_to_path, path_to_array, space_kind
+from .validity import FCLValidityChecker, GridValidityChecker
 
 __all__ = ["RK4Smoother", "SpaceInformationChecker"]
 
@@ -86,6 +94,21 @@ class SpaceInformationChecker:
     Motions are sampled with SE2 interpolation (straight in x, y; shortest arc in yaw), the
     same as OMPL's, at ``check_step`` (in the smoother's frame, default 0.05 cells or a fifth
     of the space information's own motion-check step without a grid).
+
+    Clearance (metres, what the clearance constraint of :func:`smooth_rk4` keeps): an
+    :class:`~improved_astar.ompl.validity.FCLValidityChecker`'s ``clearance(state)``, the
+    footprint's distance to the obstacles, at every ``check_step`` sample of a segment;
+    with a :class:`~improved_astar.ompl.validity.GridValidityChecker` (a point robot) and a
+    grid, the exact distance of the segment to the obstacle squares. Any other checker
+    gives none (``clearance_source`` is None), and the constraint is off. Sampled, a
+    segment's clearance between two samples can be lower by at most half the distance a
+    footprint point moves between them: ``check_step / 2`` (times the resolution) plus, for
+    SE2, the rotation times the footprint's circumscribed radius over 2.
+
+    The integration's projection works on the reference point's distance on ``grid``: a
+    target of ``c`` metres for the footprint becomes ``(c + R) / resolution`` cells for the
+    point, ``R`` the footprint's circumscribed radius, capped by the input's own point
+    distance there (so the input meets it); the repair then checks the footprint itself.
     """
 
     def __init__(self, si, *, grid: GridMap | None = None, world=None,
@@ -116,6 +139,79 @@ class SpaceInformationChecker:
             raise ParameterError(f"check_step must be a positive number, got {check_step}")
         self.check_step = float(check_step)
         self.input_yaw: np.ndarray | None = None  # (M,) yaw of the resampled input (SE2)
+        checker = si.getStateValidityChecker()
+        self.reach = 0.0  # the footprint's circumscribed radius (metres)
+        if isinstance(checker, FCLValidityChecker):
+            self.clearance_source: str | None = "footprint"
+            self._state_clearance = checker.clearance
+            self.reach = float(checker.footprint.circumscribed_radius)
+        elif isinstance(checker, GridValidityChecker) and self.grid_checker is not None:
+            self.clearance_source = "grid"
+        else:
+            self.clearance_source = None
+        if self.clearance_source is None:
+            self.segments_clearance = None  # no clearance: the constraint is off
+        if self.repulsion_grid is None:
+            self.project = None
+            self.frame_targets = None
+            self.repulsion_field = None
+
+    def repulsion_field(self, points: np.ndarray, radius: float,
+                        min_distance: float) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. 9 summed over the obstacle squares of ``grid`` (see
+        :meth:`~improved_astar.smoothing.checkers.GridChecker.repulsion_field`)."""
+        return self.grid_checker.repulsion_field(points, radius, min_distance)
+
+    def project(self, points: np.ndarray, anchor: np.ndarray, targets: np.ndarray,
+                fixed: bool, sweeps: int) -> None:
+        """The clearance constraint of the integration, on ``grid`` (cells)."""
+        self.grid_checker.project(points, anchor, targets, fixed, sweeps)
+
+    def frame_targets(self, p0: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """Clearance targets (metres) as the reference point's distance targets (cells) for
+        :meth:`project`: ``(c + R) / resolution``, capped by the input's own distance."""
+        own = self.grid_checker.segments_clearance(p0, None, np.arange(len(p0) - 1), math.inf)
+        wanted = np.where(targets > 0, (targets + self.reach) / self.scale, 0.0)
+        return np.minimum(wanted, own)
+
+    def segments_clearance(self, points: np.ndarray, blend: np.ndarray, index: np.ndarray,
+                           limit: float) -> np.ndarray:
+        """``(K,)`` clearance (metres) of each segment ``i`` in ``index``: the smallest
+        footprint clearance over its ``check_step`` samples, or (point robot on a grid) the
+        exact segment distance."""
+        index = np.asarray(index, dtype=np.intp)
+        if self.clearance_source == "grid":
+            return self.scale * self.grid_checker.segments_clearance(points, blend, index,
+                                                                     limit / self.scale)
+        out = np.full(len(index), np.inf)
+        if len(index) == 0:
+            return out
+        yaw = self.yaws(points, blend) if self.se2 else np.zeros(len(points))
+        state = self.si.allocState()  # owned by Python: never si.freeState() it (double free)
+        for k, (i, xy, th) in enumerate(self._samples(points, yaw, index)):
+            best = math.inf
+            for (x, y), a in zip(xy.tolist(), th.tolist(), strict=True):
+                if self.se2:
+                    state.setXY(x, y)
+                    state.setYaw(a)
+                else:
+                    state[0] = x
+                    state[1] = y
+                best = min(best, float(self._state_clearance(state)))
+            out[k] = best
+        return out
+
+    def _samples(self, points, yaw, index):
+        """Per segment ``i`` of ``index``: ``(i, world xy (S, 2), yaw (S,))`` at
+        ``check_step``, the start included."""
+        a, b = points[index], points[index + 1]
+        ya, dyaw = yaw[index], _wrap(yaw[index + 1] - yaw[index])
+        span = np.hypot(*(b - a).T) + (0.5 * np.abs(dyaw) / self.scale if self.se2 else 0.0)
+        n = np.maximum(np.ceil(span / self.check_step), 1).astype(np.intp)
+        for k, count in enumerate(n):
+            t = np.arange(0, count + 1) / count
+            yield (int(index[k]), self.to_world(a[k] + t[:, None] * (b[k] - a[k])),
+                   ya[k] + t * dyaw[k])
 
     # coordinates
     def to_world(self, points: np.ndarray) -> np.ndarray:
@@ -199,8 +295,11 @@ class RK4Smoother:
     place and returns whether it changed it, like ``og.PathSimplifier`` stages. Works on
     RealVector(2) and SE2 paths; validity is the space information's (see
     :class:`SpaceInformationChecker`: footprints count; SE2 yaw follows the tangent).
-    ``params`` (an :class:`~improved_astar.smoothing.rk4.RK4Params`, default the paper's)
-    with ``overrides`` are the smoother's, in cells when a grid is known. A path with fewer
+    ``params`` (an :class:`~improved_astar.smoothing.rk4.RK4Params` or a preset name,
+    ``"default"`` or ``"paper"``) with ``overrides`` are the smoother's, in cells when a grid
+    is known, except ``min_clearance``: metres, the footprint's clearance (an extra margin
+    beyond the footprint, which validity already checks), see
+    :class:`SpaceInformationChecker`; ``None`` keeps the input's own, ``0`` none. A path with fewer
     than 3 distinct points is left unchanged (returns False). A path that is not valid at
     the fine ``check_step`` (OMPL's own stages check at the space information's coarser
     resolution and can clip corners) is smoothed without becoming worse
@@ -209,15 +308,15 @@ class RK4Smoother:
     :class:`~improved_astar.smoothing.rk4.RK4Report` of the last call.
     """
 
-    def __init__(self, si, params: RK4Params | None = None, *, grid: GridMap | None = None,
-                 world=None, check_step: float | None = None,
+    def __init__(self, si, params: RK4Params | str | None = None, *,
+                 grid: GridMap | None = None, world=None, check_step: float | None = None,
                  invalid_input: InvalidInput | str = InvalidInput.SMOOTH, **overrides):
         policy = choice(InvalidInput, invalid_input, "invalid_input")
         if policy is InvalidInput.RAISE:  # a path simplifier stage reports, it does not raise
             raise ParameterError("invalid_input must be 'passthrough' or 'smooth', got "
                                  f"{invalid_input!r}")
         self.invalid_input = policy
-        self.params = (params or RK4Params()).replace(**overrides)
+        self.params = as_params(params).replace(**overrides)
         self.checker = SpaceInformationChecker(si, grid=grid, world=world, check_step=check_step)
         self.last_report: RK4Report | None = None
 

@@ -42,6 +42,29 @@ class PathChecker(Protocol):
         the position (SE2 yaw)."""
         ...
 
+    def segments_clearance(self, points: np.ndarray, blend: np.ndarray, index: np.ndarray,
+                           limit: float) -> np.ndarray:
+        """Optional (the clearance constraint needs it). ``(K,)``: the smallest clearance
+        along segment ``i`` for each ``i`` in ``index`` (``inf`` or any value above
+        ``limit`` when it exceeds ``limit``), in this checker's clearance units."""
+        ...
+
+    def project(self, points: np.ndarray, anchor: np.ndarray, targets: np.ndarray,
+                fixed: bool, sweeps: int) -> None:
+        """Optional. Push the segments of ``points`` ``(M, 2)`` in place to at least
+        ``targets`` ``(M - 1,)`` (path units) from the obstacles, ``anchor`` ``(M, 2)`` being
+        the points before the step, which meet the targets (end points stay when ``fixed``;
+        ``sweeps`` passes of pushes): the clearance constraint inside the integration."""
+        ...
+
+    def repulsion_field(self, points: np.ndarray, radius: float,
+                        min_distance: float) -> tuple[np.ndarray, np.ndarray]:
+        """Optional (``repulsion="sum"``; without it, the nearest obstacle). For points
+        outside the obstacles: eq. 9 without gamma summed over the obstacles closer than
+        ``radius``, ``(N, 2)``, and the sum of its terms' slopes ``|d/dd|`` ``(N,)``, with each
+        ``d`` floored at ``min_distance``."""
+        ...
+
     @property
     def repulsion_grid(self) -> GridChecker | None:
         """Optional. The :class:`GridChecker` whose :meth:`repulsion` this checker's is, if
@@ -86,6 +109,66 @@ class GridChecker:
             _, out = self.field.signed_distance(points[inside])
             direction[inside] = out
         return d, direction
+
+    def repulsion_field(self, points: np.ndarray, radius: float,
+                        min_distance: float) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. 9 (without gamma) summed over every obstacle square closer than ``radius``:
+        see :meth:`PathChecker.repulsion_field`. The squares of the padded grid (the map and
+        one ring of border cells) within ``ceil(radius)`` cells of the point's cell."""
+        p = np.asarray(points, float)
+        padded = self.padded_occupancy()
+        h, w = padded.shape
+        local = p + 1.0
+        cell = np.floor(local).astype(np.int64)
+        reach = max(int(math.ceil(radius)), 1)
+        vec = np.zeros_like(p)
+        slope = np.zeros(len(p))
+        for oy in range(-reach, reach + 1):  # row-major (dy, dx), as the compiled loop
+            for ox in range(-reach, reach + 1):
+                sx, sy = cell[:, 0] + ox, cell[:, 1] + oy
+                inside = (sx >= 0) & (sx < w) & (sy >= 0) & (sy < h)
+                blocked = np.zeros(len(p), bool)
+                blocked[inside] = padded[sy[inside], sx[inside]]
+                near = np.stack([np.clip(local[:, 0], sx, sx + 1.0),
+                                 np.clip(local[:, 1], sy, sy + 1.0)], axis=1)
+                away = local - near
+                d2 = np.einsum("ij,ij->i", away, away)
+                use = blocked & (d2 < radius * radius) & (d2 > 0)
+                if not use.any():
+                    continue
+                d = np.sqrt(d2[use])
+                de = np.maximum(d, min_distance)
+                mag = (1.0 / de - 1.0 / radius) / (de * de)
+                vec[use] += mag[:, None] * away[use] / d[:, None]
+                slope[use] += np.abs(-3.0 / de**4 + 2.0 / (radius * de**3))
+        return vec, slope
+
+    def segments_clearance(self, points: np.ndarray, blend: np.ndarray, index: np.ndarray,
+                           limit: float) -> np.ndarray:
+        """Exact distance (cells) from each segment ``points[i] -> points[i + 1]``, ``i`` in
+        ``index``, to the obstacle squares (the border included when it is an obstacle);
+        ``inf`` beyond ``limit``."""
+        from .._kernels.rk4 import segment_clearances
+
+        p = np.ascontiguousarray(points, float)
+        index = np.asarray(index, np.intp)
+        if len(index) == 0:
+            return np.zeros(0)
+        pairs = np.empty((2 * len(index), 2))
+        pairs[0::2], pairs[1::2] = p[index], p[index + 1]
+        lim = float(limit) if math.isfinite(limit) else float(self.grid.width + self.grid.height)
+        d = segment_clearances(pairs, self.padded_occupancy(), bool(self.border_is_obstacle), lim)
+        return d[0::2]
+
+    def project(self, points: np.ndarray, anchor: np.ndarray, targets: np.ndarray,
+                fixed: bool, sweeps: int) -> None:
+        """The clearance constraint on the grid (the compiled loop's own projection, see
+        :func:`improved_astar._kernels.rk4.project_clearance`), in place."""
+        from .._kernels.rk4 import project_clearance
+
+        project_clearance(points, np.ascontiguousarray(anchor, float),
+                          self.padded_occupancy(), bool(self.border_is_obstacle),
+                          np.ascontiguousarray(targets, float), bool(fixed), int(sweeps))
 
     def points_valid(self, points: np.ndarray) -> np.ndarray:
         d = self.field.distance(points, max_distance=self.margin + 1e-6)

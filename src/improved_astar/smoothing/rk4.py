@@ -93,10 +93,15 @@ __all__ = [
     "MAX_ITERATIONS",
     "MAX_PATH_POINTS",
     "PARAMETER_RANGES",
+    "PRESETS",
+    "PROJECTION_SWEEPS",
     "InvalidInput",
     "RK4Params",
+    "Repulsion",
+    "as_params",
     "RK4Report",
     "force_terms",
+    "clearance_targets",
     "integrate_reference",
     "resample_path",
     "smooth_resampled",
@@ -113,6 +118,9 @@ _MIN_STEP_FRACTION = 1e-3
 _LAM_FLOOR = 1.0 / 32.0
 # Repair rounds before giving up on blending and reverting every unresolved stretch.
 _MAX_REPAIR_ROUNDS = 40
+# A segment meets its clearance target when within this of it (the exact distances of the
+# input that set the targets are computed the same way, so the input always passes).
+_CLEARANCE_EPS = 1e-9
 
 #: The most iterations one call may run (a thousand times the paper's 100; each costs time
 #: in proportion to the points).
@@ -132,7 +140,29 @@ PARAMETER_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "threshold": (0.0, 1e3, True, True),
     "spacing": (0.0, math.inf, False, True),
     "min_distance": (1e-6, 1e3, True, False),
+    "min_clearance": (0.0, 1e3, True, True),
 }
+#: Passes of pushes of the projection after each RK4 step (a push away from one obstacle can
+#: bring a segment closer to another); what they leave is pulled toward the input (see
+#: :func:`improved_astar._kernels.rk4.project_clearance`).
+#: Inside the iterations the projection counts a segment as meeting its target within
+#: ``STEP_SLACK`` (cells) of it: where two constraints meet exactly (a gap exactly as wide as
+#: the target) pushes converge only geometrically, and a step short by less is not worth
+#: undoing. After the last step one exact projection (``FINAL_SLACK``; the repair's check
+#: accepts 1e-9) settles those with pulls toward the input.
+STEP_SLACK = 1e-10
+FINAL_SLACK = 1e-10
+PROJECTION_SWEEPS = 64
+
+
+class Repulsion(Option):
+    """How eq. 9 meets the obstacles: ``sum`` over every obstacle (on a grid: every blocked
+    cell's square) closer than ``r``, the sum sign of eq. 9 (forces from the two walls of a
+    corridor cancel on its centre line), or only the ``nearest`` obstacle point (the union
+    of the squares as one obstacle; its direction flips on a corridor's centre line)."""
+
+    SUM = "sum"
+    NEAREST = "nearest"
 
 
 # -- the parameters ------------------------------------------------------------------------
@@ -161,6 +191,18 @@ class RK4Params:
         Keep start and goal in place.
     min_distance : float
         Floor of ``d`` in eq. 9 (in [1e-6, ``radius``)).
+    repulsion : Repulsion or str
+        ``"sum"`` (eq. 9 summed over the obstacles within ``radius``) or ``"nearest"`` (the
+        nearest obstacle point only), see :class:`Repulsion`.
+    min_clearance : float or None
+        The clearance constraint (in [0, 1e3], path units; see :func:`smooth_rk4`): no
+        segment of the result comes closer than this to an obstacle, except where the
+        input itself is closer, and there it is not closer than the input. ``None``
+        (default): the input's own clearance (its minimum over the whole path); ``0``: no
+        constraint.
+
+    :data:`PRESETS` holds ``"default"`` (these values) and ``"paper"`` (eq. 6-9 as the
+    reproduction runs them); ``RK4Params.preset("paper")``.
 
     The ranges are :data:`PARAMETER_RANGES`; a value outside raises
     :class:`~improved_astar.errors.ParameterError` naming the parameter and its range.
@@ -181,10 +223,15 @@ class RK4Params:
     spacing: float = 1.0
     fix_endpoints: bool = True
     min_distance: float = 0.05
+    repulsion: Repulsion = Repulsion.SUM
+    min_clearance: float | None = None
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "repulsion", choice(Repulsion, self.repulsion, "repulsion"))
         for name, (low, high, low_in, high_in) in PARAMETER_RANGES.items():
             v = getattr(self, name)
+            if name == "min_clearance" and v is None:
+                continue
             inside = _is_number(v) and not math.isnan(v) and (
                 (low <= v if low_in else low < v) and (v <= high if high_in else v < high))
             if not inside:
@@ -217,9 +264,42 @@ class RK4Params:
                                  f"{sorted(f.name for f in dataclasses.fields(self))}")
         return dataclasses.replace(self, **changes)
 
+    @classmethod
+    def preset(cls, name: str) -> RK4Params:
+        """The preset called ``name`` (:data:`PRESETS`); an unknown name raises
+        :class:`~improved_astar.errors.ParameterError` listing them."""
+        try:
+            return PRESETS[name]
+        except (KeyError, TypeError):
+            raise ParameterError(f"unknown RK4 preset {name!r}; presets: "
+                                 f"{', '.join(PRESETS)}") from None
+
+
+def as_params(params: RK4Params | str | None) -> RK4Params:
+    """``params`` as :class:`RK4Params`: itself, a preset by name, or the defaults."""
+    if params is None:
+        return RK4Params()
+    if isinstance(params, str):
+        return RK4Params.preset(params)
+    if not isinstance(params, RK4Params):
+        raise ParameterError(f"params must be RK4Params or a preset name "
+                             f"({', '.join(PRESETS)}), got {type(params).__name__}")
+    return params
+
 
 def _is_number(v) -> bool:
     return isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool)
+
+
+#: Named parameter sets. ``default``: :class:`RK4Params` as declared (the clearance-aware
+#: smoother). ``paper``: eq. 6-9 literally as the reproduction runs them: the paper's gains,
+#: iterations and threshold, the repulsion from the nearest obstacle with ``r = 0.5`` (a grid
+#: path, half a cell from the walls it follows, starts outside it), no clearance constraint
+#: (only the paper's correction of points inside obstacles, and our continuous repair).
+PRESETS: dict[str, RK4Params] = {
+    "default": RK4Params(),
+    "paper": RK4Params(radius=0.5, repulsion=Repulsion.NEAREST, min_clearance=0.0),
+}
 
 
 class InvalidInput(Option):
@@ -246,7 +326,10 @@ class RK4Report:
     check; ``input_valid``: the input passed it (``None``: not fully checked, which
     ``invalid_input="smooth"`` does only where needed); ``min_step``: the smallest RK4 step used;
     ``passthrough``: why the input was returned unchanged, or ``None``; ``blend``: each
-    output point's final ``lam`` (1 = as smoothed, 0 = on the input).
+    output point's final ``lam`` (1 = as smoothed, 0 = on the input); ``min_clearance``:
+    the smallest clearance target of the constraint (0: none), in the checker's clearance
+    units; ``clearance_repairs``: segments the integration left short of their target, which
+    the repair pulled back toward the input.
     """
 
     iterations: int = 0
@@ -262,6 +345,8 @@ class RK4Report:
     min_step: float = math.nan
     passthrough: str | None = None
     input_valid: bool | None = True
+    min_clearance: float = 0.0
+    clearance_repairs: int = 0
     time_s: float = 0.0
     change_history: list[float] = field(default_factory=list, repr=False)
     step_history: list[float] = field(default_factory=list, repr=False)
@@ -294,7 +379,7 @@ def force_terms(
     ``total`` are zero), and ``"distance"`` (N,), the obstacle distance used (``inf`` beyond
     ``radius``).
     """
-    prm = (params or RK4Params()).replace(**overrides)
+    prm = as_params(params).replace(**overrides)
     world = GridChecker(checker) if isinstance(checker, GridMap) else checker
     attract, smooth, repel, d, _ = _forces(np.asarray(path, float), np.asarray(original, float),
                                            world, prm)
@@ -318,6 +403,15 @@ def _forces(p: np.ndarray, p0: np.ndarray, world: PathChecker, prm: RK4Params):
     stiffness = np.full(len(p), prm.alpha + 4.0 * prm.beta)
     near = np.flatnonzero(d < prm.radius)
     if prm.gamma != 0 and len(near):
+        summed = getattr(world, "repulsion_field", None) if prm.repulsion is Repulsion.SUM \
+            else None
+        if summed is not None:  # outside the obstacles: the sum over them (inside: the way out)
+            out = near[d[near] > 0]
+            near = near[d[near] == 0]
+            if len(out):
+                vec, slope = summed(p[out], prm.radius, prm.min_distance)
+                repel[out] = prm.gamma * vec
+                stiffness[out] += prm.gamma * slope
         de = np.maximum(d[near], prm.min_distance)
         repel[near] = (prm.gamma * _repel_magnitude(de, prm.radius))[:, None] * direction[near]
         stiffness[near] += prm.gamma * np.abs(_repel_slope(de, prm.radius))
@@ -360,13 +454,14 @@ def resample_path(path: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndar
 def smooth_rk4(
     path: np.ndarray,
     grid_or_checker: GridMap | PathChecker,
-    params: RK4Params | None = None,
+    params: RK4Params | str | None = None,
     *,
     margin: float = 0.0,
     invalid_input: InvalidInput | str = InvalidInput.RAISE,
     **overrides,
 ) -> tuple[np.ndarray, RK4Report]:
-    """Smooth a path with the RK4 force field of the paper (eq. 6-9), keeping it valid.
+    """Smooth a path with the RK4 force field of the paper (eq. 6-9), keeping it valid and
+    at least as clear of the obstacles as asked.
 
     Parameters
     ----------
@@ -381,11 +476,13 @@ def smooth_rk4(
         :class:`~improved_astar.smoothing.checkers.PathChecker` (the OMPL stage's checker for
         footprints, :class:`improved_astar.ompl.rk4_stage.SpaceInformationChecker`).
     params
-        :class:`RK4Params` (default: the paper's gains and the documented choices).
+        :class:`RK4Params` or a preset name (``"default"``, ``"paper"``; default: the
+        defaults).
     **overrides
-        Fields of :class:`RK4Params` to change, e.g. ``gamma=0.0``.
+        Fields of :class:`RK4Params` to change, e.g. ``gamma=0.0`` or ``min_clearance=0.8``.
     margin
-        Clearance (cells, >= 0) a valid path keeps, for a grid; a checker has its own.
+        Clearance (cells, >= 0) a *valid* path keeps, for a grid (strictly more than it); a
+        checker has its own. ``min_clearance`` is the constraint the smoothing keeps.
     invalid_input
         What to do when the input path itself is not valid (:class:`InvalidInput`):
         ``"raise"`` (:class:`~improved_astar.errors.PlanningError`, default),
@@ -400,6 +497,20 @@ def smooth_rk4(
         ``M >= N`` (resampled), same end points, collision-free as a polyline.
     report : RK4Report
 
+    Notes
+    -----
+    The clearance constraint (``min_clearance = c``; on a grid the exact distance to the
+    closed obstacle squares, map border included): segment ``i`` of the resampled input
+    has clearance ``e_i``; segment ``i`` of the result keeps at least ``min(c, e_i)``, as a
+    continuous segment. So no part of the result is closer than ``c`` except where the
+    input is, and there it is not closer than the input was. It is a constraint of the
+    integration: after every RK4 step each segment closer than its target is pushed out
+    along the normal from its nearest obstacle point (:data:`PROJECTION_SWEEPS` passes);
+    the repair after the iterations checks it exactly and pulls any stretch still short of
+    it back toward the input (``report.clearance_repairs``). By default ``c`` is the input's
+    own clearance (0.5 cells for a grid path); pass ``min_clearance=0`` for a tighter,
+    shorter path.
+
     Examples
     --------
     >>> import numpy as np
@@ -410,7 +521,7 @@ def smooth_rk4(
     ([0.5, 0.5], [4.5, 4.5], True)
     """
     t0 = time.perf_counter()
-    prm = (params or RK4Params()).replace(**overrides)
+    prm = as_params(params).replace(**overrides)
     policy = choice(InvalidInput, invalid_input, "invalid_input")
     world = (GridChecker(grid_or_checker, margin=margin) if isinstance(grid_or_checker, GridMap)
              else grid_or_checker)
@@ -432,6 +543,29 @@ def smooth_rk4(
     p = smooth_resampled(p0, world, prm, policy, report)
     report.time_s = time.perf_counter() - t0
     return (raw.copy() if report.passthrough else p), report
+
+
+def clearance_targets(p0: np.ndarray, world: PathChecker, params: RK4Params,
+                      input_ok: np.ndarray | None = None) -> np.ndarray | None:
+    """Each segment's clearance target ``(M - 1,)`` in the checker's clearance units,
+    ``min(c, e_i)`` (see :func:`smooth_rk4`), or None when there is no constraint (``c = 0``,
+    or a checker without ``segments_clearance``). Segments known invalid get 0."""
+    c = params.min_clearance
+    measure = getattr(world, "segments_clearance", None)
+    if c == 0 or measure is None:
+        return None
+    m = len(p0)
+    limit = math.inf if c is None else float(c)
+    clear = np.asarray(measure(p0, np.zeros(m), np.arange(m - 1), limit), float)
+    if input_ok is not None:
+        clear = np.where(input_ok == 0, 0.0, clear)
+    if c is None:  # the input's own clearance
+        own = float(clear.min())
+        if not math.isfinite(own) or own <= 0:
+            return None
+        limit = own
+    targets = np.minimum(clear, limit)
+    return targets if np.any(targets > 0) else None
 
 
 def smooth_resampled(p0: np.ndarray, world: PathChecker, params: RK4Params,
@@ -458,30 +592,39 @@ def smooth_resampled(p0: np.ndarray, world: PathChecker, params: RK4Params,
             report.passthrough = "the input path is not collision-free"
             report.valid = False
             return p0
-    p = _integrate(p0, world, params, report)
-    return _repair(p, p0, input_ok, world, report, params.fix_endpoints)
+    targets = clearance_targets(p0, world, params, input_ok)
+    frame = None
+    if targets is not None:
+        convert = getattr(world, "frame_targets", None)
+        frame = targets if convert is None else convert(p0, targets)
+        report.min_clearance = float(targets.min())
+    p = _integrate(p0, world, params, report, frame)
+    return _repair(p, p0, input_ok, world, report, params.fix_endpoints, targets)
 
 
-def _integrate(p0, world, params: RK4Params, report) -> np.ndarray:
-    """The RK4 iterations: compiled when the checker's repulsion is a grid's and
-    ``radius < 1`` (one loop, no per-call overhead; the numpy version is hundreds of small
-    array calls per iteration), else :func:`integrate_reference`. Both follow the same
-    trajectory (the tests compare them)."""
+def _integrate(p0, world, params: RK4Params, report, targets=None) -> np.ndarray:
+    """The RK4 iterations: compiled when the checker's repulsion is a grid's, ``radius <= 1``
+    and the targets are below one cell (one loop, no per-call overhead; the numpy version is
+    hundreds of small array calls per iteration), else :func:`integrate_reference`. Both
+    follow the same trajectory (the tests compare them)."""
     grid = getattr(world, "repulsion_grid", None)
-    if grid is None or params.radius >= 1.0:
-        return integrate_reference(p0, world, params, report)
-    return _integrate_compiled(p0, grid, params, report)
+    if grid is None or params.radius > 1.0:
+        return integrate_reference(p0, world, params, report, targets)
+    return _integrate_compiled(p0, grid, params, report, targets)
 
 
-def _integrate_compiled(p0, grid: GridChecker, params: RK4Params, report) -> np.ndarray:
+def _integrate_compiled(p0, grid: GridChecker, params: RK4Params, report,
+                        targets=None) -> np.ndarray:
     from .._kernels.rk4 import rk4_integrate_grid
 
     step = float(params.step)
+    tg = np.zeros(len(p0) - 1) if targets is None else np.ascontiguousarray(targets, float)
     p, iterations, change, min_step, changes, steps, diverged = rk4_integrate_grid(
         np.ascontiguousarray(p0, float), grid.padded_occupancy(), bool(grid.border_is_obstacle),
         float(params.alpha), float(params.beta), float(params.gamma), float(params.radius),
         float(params.min_distance), step, int(params.max_iterations), float(params.threshold),
-        bool(params.fix_endpoints), _RK4_STABLE, _RK4_LIMIT, step * _MIN_STEP_FRACTION)
+        bool(params.fix_endpoints), _RK4_STABLE, _RK4_LIMIT, step * _MIN_STEP_FRACTION,
+        params.repulsion is Repulsion.SUM, tg, PROJECTION_SWEEPS)
     if diverged:
         raise FloatingPointError("RK4 integration diverged; lower step or gamma")
     report.iterations = int(iterations)
@@ -495,10 +638,13 @@ def _integrate_compiled(p0, grid: GridChecker, params: RK4Params, report) -> np.
 
 
 def integrate_reference(p0: np.ndarray, world: PathChecker, params: RK4Params,
-                        report: RK4Report) -> np.ndarray:
+                        report: RK4Report, targets: np.ndarray | None = None) -> np.ndarray:
     """The RK4 iterations in numpy, for any checker; fills ``report``'s iteration fields and
-    returns the integrated points ``(M, 2)``."""
+    returns the integrated points ``(M, 2)``. ``targets`` ``(M - 1,)``: each segment's
+    clearance in the path's frame, enforced after every step by the checker's ``project``
+    (when it has one)."""
     step, max_iterations, threshold = params.step, params.max_iterations, params.threshold
+    project = getattr(world, "project", None) if targets is not None else None
 
     def force(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Eq. 7-9 summed (zero at fixed end points) and each point's stiffness bound."""
@@ -529,11 +675,15 @@ def integrate_reference(p0: np.ndarray, world: PathChecker, params: RK4Params,
             if h * worst <= _RK4_LIMIT or h <= floor:
                 break
             h = max(_RK4_STABLE / worst, floor)
-        delta = (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        p = p + delta
+        before = p
+        p = p + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if not np.all(np.isfinite(p)):
             raise FloatingPointError("RK4 integration diverged; lower step or gamma")
-        # change = step * the largest point velocity (the displacement an h = step would give).
+        if project is not None:
+            project(p, before, targets, params.fix_endpoints, PROJECTION_SWEEPS)
+        # change = step * the largest point velocity (the displacement an h = step would
+        # give), after the projection: a step the constraint undoes is no change.
+        delta = p - before
         change = float(np.sqrt(np.max(np.einsum("ij,ij->i", delta, delta)))) * (step / h)
         report.change_history.append(change)
         report.step_history.append(h)
@@ -554,7 +704,7 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True))
 
 
-def _repair(p, p0, input_ok, world, report, fixed) -> np.ndarray:
+def _repair(p, p0, input_ok, world, report, fixed, targets=None) -> np.ndarray:
     m = len(p)
     if fixed:  # exactly, not to round-off
         p[0], p[-1] = p0[0], p0[-1]
@@ -569,23 +719,36 @@ def _repair(p, p0, input_ok, world, report, fixed) -> np.ndarray:
             t = (s0[a:b] - s0[lo]) / max(s0[hi] - s0[lo], 1e-300)
             p[a:b] = p[lo] + t[:, None] * (p[hi] - p[lo])
         report.interpolated = int(bad.sum())
-    # 2. Continuous check; pull invalid stretches back toward the input until valid.
+    # 2. Continuous check (validity, and the clearance targets); pull failing stretches back
+    #    toward the input until they pass. The input passes by construction (its own
+    #    clearance bounds each target), so this ends.
     smoothed = p.copy()
     lam = np.ones(m)
     taper = 3
     cone = -np.abs(np.arange(-taper, taper + 1)) / (taper + 1.0)
     check = np.arange(m - 1)
     seg_ok = np.ones(m - 1, bool)
+    clear_ok = np.ones(m - 1, bool)
+    constrained = (np.zeros(m - 1, bool) if targets is None else targets > 0)
     rounds = 0
     while True:
         current = p0 + lam[:, None] * (smoothed - p0)
         seg_ok[check] = world.segments_valid(current, lam, check)
+        need = check[constrained[check] & seg_ok[check]]
+        if len(need):
+            got = world.segments_clearance(current, lam, need, float(targets[need].max()))
+            ok = np.asarray(got) >= targets[need] - _CLEARANCE_EPS
+            if rounds == 0:
+                report.clearance_repairs = int(np.count_nonzero(~ok))
+            clear_ok[need] = ok
+        clear_ok[check[~seg_ok[check]]] = True  # invalid: repaired as such
         # Acceptable: valid, or exactly an (invalid) input segment - never worse than it.
         on_input = (lam[:-1] == 0) & (lam[1:] == 0)
         unknown = np.flatnonzero(~seg_ok & on_input & (input_ok < 0))
         if len(unknown):
             input_ok[unknown] = world.segments_valid(p0, np.zeros(m), unknown)
-        bad_seg = np.flatnonzero(~seg_ok & ~(on_input & (input_ok == 0)))
+        bad_seg = np.flatnonzero((~seg_ok & ~(on_input & (input_ok == 0)))
+                                 | (~clear_ok & ~on_input))
         if len(bad_seg) == 0:
             break
         rounds += 1
