@@ -73,7 +73,9 @@ def test_path_metrics_dict_and_bad_paths():
     assert m["nodes"] == 5 and m["key_waypoints"] == 3 and m["inflection_points"] == 1
     assert m["total_turning"] == pytest.approx(math.pi / 2)
     assert set(m) == {metric.name for metric in metrics.METRICS}
-    assert set(path_metrics(L_PATH)) == set(m) - {"min_clearance"}  # no grid, no clearance
+    grid_only = {metric.name for metric in metrics.METRICS if metric.needs_grid}
+    assert grid_only == {"min_clearance", "mean_clearance"}
+    assert set(path_metrics(L_PATH)) == set(m) - grid_only  # no grid, no clearance
     with pytest.raises(ValueError, match="NaN"):
         metrics.path_length([[0, 0], [np.nan, 1]])
     with pytest.raises(ValueError, match=r"\(N, 2\)"):

@@ -134,8 +134,8 @@ def test_rk4_stage_on_a_grid_uses_the_kernel_and_agrees_with_the_reference(monke
     assert smoother.smooth(fast)
     # the same smoothing through the numpy reference
     monkeypatch.setattr(rk4, "_integrate_compiled",
-                        lambda p0, grid, params, report: rk4.integrate_reference(
-                            p0, smoother.checker, params, report))
+                        lambda p0, grid, params, report, targets=None: rk4.integrate_reference(
+                            p0, smoother.checker, params, report, targets))
     slow = array_to_path(si, pts)
     assert smoother.smooth(slow)
     np.testing.assert_allclose(path_to_array(fast), path_to_array(slow),

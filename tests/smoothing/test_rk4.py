@@ -115,8 +115,10 @@ def _corner_map() -> tuple[GridMap, np.ndarray]:
 
 def test_springs_alone_would_cut_the_corner_and_the_repair_prevents_it():
     grid, path = _corner_map()
-    # No repulsion and strong springs: the raw RK4 result crosses the block.
-    out, rep = smooth_rk4(path, grid, gamma=0.0, beta=0.5, alpha=0.01, max_iterations=300)
+    # No repulsion, strong springs, no clearance constraint: the raw RK4 result crosses the
+    # block.
+    out, rep = smooth_rk4(path, grid, gamma=0.0, beta=0.5, alpha=0.01, max_iterations=300,
+                          min_clearance=0.0)
     assert rep.interpolated + rep.pulled_back + rep.reverted > 0
     assert rep.valid and path_is_free(out, grid) and dense_free(out, grid)
     np.testing.assert_array_equal(out[[0, -1]], path[[0, -1]])
@@ -179,8 +181,10 @@ def _random_case(seed: int):
         p0[1:3] -= 1.8  # beyond the map's lower-left border
     params = RK4Params(alpha=float(rng.choice([0.1, 0.3])), beta=float(rng.choice([0.3, 0.1])),
                        gamma=float(rng.choice([0.6, 0.0, 2.0])),
-                       radius=float(rng.choice([0.5, 0.3, 0.9])), min_distance=0.05,
-                       fix_endpoints=bool(seed % 5))
+                       radius=float(rng.choice([0.5, 0.3, 0.9, 1.0])), min_distance=0.05,
+                       fix_endpoints=bool(seed % 5),
+                       repulsion=("sum", "nearest")[seed % 2],
+                       min_clearance=(None, 0.3, 0.0)[seed % 3])
     return grid, p0, params, bool(seed % 4 != 1)
 
 
@@ -213,10 +217,10 @@ def test_compiled_repulsion_matches_the_distance_field():
         checker = GridChecker(grid, border_is_obstacle=border)
         for radius in (0.5, 0.95):
             ref = force_terms(pts, pts, checker, alpha=0.0, beta=0.0, gamma=0.6, radius=radius,
-                              fix_endpoints=False)
+                              fix_endpoints=False, repulsion="nearest")
             out = np.empty_like(pts)
             worst = _rk4_force(pts, pts, out, checker.padded_occupancy(), border, 0.0, 0.0, 0.6,
-                               radius, 0.05, False)
+                               radius, 0.05, False, False)
             d = ref["distance"]
             np.testing.assert_allclose(np.hypot(*out.T), np.hypot(*ref["repel"].T), rtol=1e-12)
             # Same nearest obstacle point (outside) / way out (inside), except that inside an
@@ -234,15 +238,26 @@ def test_compiled_repulsion_matches_the_distance_field():
             assert inside.sum() > 100 and (d < radius).sum() > inside.sum()
 
 
-@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("seed", range(18))
 def test_compiled_integration_matches_numpy_reference(seed):
-    from improved_astar.smoothing.rk4 import RK4Report, _integrate_compiled, integrate_reference
+    from improved_astar.smoothing.rk4 import (
+        RK4Report,
+        _integrate_compiled,
+        clearance_targets,
+        integrate_reference,
+    )
 
     grid, p0, params, border = _random_case(seed)
     checker = GridChecker(grid, border_is_obstacle=border)
+    targets = clearance_targets(p0, checker, params)
+    # no constraint asked for: none; an explicit one: the projection runs in both loops
+    if params.min_clearance == 0:
+        assert targets is None
+    elif params.min_clearance == 0.3:
+        assert targets is not None
     ref, got = RK4Report(), RK4Report()
-    a = integrate_reference(p0, checker, params, ref)
-    b = _integrate_compiled(p0, checker, params, got)
+    a = integrate_reference(p0, checker, params, ref, targets)
+    b = _integrate_compiled(p0, checker, params, got, targets)
     np.testing.assert_allclose(b, a, rtol=0, atol=1e-9)
     assert got.iterations == ref.iterations > 0
     assert got.converged == ref.converged
@@ -260,9 +275,9 @@ def test_smooth_rk4_uses_the_kernel_and_agrees_end_to_end(monkeypatch):
     compiled = rk4._integrate_compiled
     monkeypatch.setattr(rk4, "_integrate_compiled", lambda *a: calls.append(1) or compiled(*a))
     fast, rep_fast = smooth_rk4(path, grid)
-    assert calls  # a grid's repulsion with r < 1 runs compiled
-    smooth_rk4(path, grid, radius=1.0)
-    assert len(calls) == 1  # the 3 x 3 rule needs r < 1
+    assert calls  # a grid's repulsion with r <= 1 runs compiled
+    smooth_rk4(path, grid, radius=1.5)
+    assert len(calls) == 1  # the 3 x 3 rule needs r <= 1
     assert GridChecker(grid).repulsion_grid is not None
 
     class OwnRepulsion(GridChecker):  # a checker that is not the grid's field: numpy
