@@ -276,3 +276,25 @@ def dense_free(path: np.ndarray, grid: GridMap, step: float = 0.01) -> bool:
         if grid.occupancy[cy, cx].any():
             return False
     return True
+
+
+def shapely_segment_clearances(path: np.ndarray, grid: GridMap, *,
+                               border: bool = True) -> np.ndarray:
+    """Independent: the distance of each segment of ``path`` to the union of the obstacle
+    squares (and, with ``border``, the outside of the map), by shapely (GEOS), no code of
+    the package involved. ``(N - 1,)``."""
+    import shapely
+
+    ys, xs = np.nonzero(grid.occupancy)
+    shapes = [shapely.box(x, y, x + 1, y + 1) for x, y in zip(xs.tolist(), ys.tolist(),
+                                                              strict=True)]
+    if border:
+        w, h = grid.width, grid.height
+        frame = shapely.box(-1, -1, w + 1, h + 1).difference(shapely.box(0, 0, w, h))
+        shapes.append(frame)
+    if not shapes:
+        return np.full(max(len(path) - 1, 0), np.inf)
+    obstacles = shapely.union_all(shapes)
+    lines = [shapely.LineString([a, b]) if np.any(a != b) else shapely.Point(a)
+             for a, b in zip(path[:-1], path[1:], strict=True)]
+    return np.asarray(shapely.distance(np.array(lines, dtype=object), obstacles), float)

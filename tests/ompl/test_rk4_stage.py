@@ -172,3 +172,86 @@ def test_rk4_stage_in_a_polygon_world_uses_exact_2d_repulsion():
     np.testing.assert_allclose(d, [0.2, 0.3])
     np.testing.assert_allclose(direction, [[-1.0, 0.0], [0.0, 1.0]])
     assert smoother.smooth(path) and path.check()
+
+
+def _fcl_clearances(si, out: np.ndarray, step: float = 0.005) -> np.ndarray:
+    """Independent of the stage's sampling: FCL's clearance of the footprint every ``step``
+    metres along each segment of ``out`` (N, 3) (yaw interpolated on the shortest arc)."""
+    checker = si.getStateValidityChecker()
+    state = si.allocState()
+    per_segment = []
+    for a, b in zip(out[:-1], out[1:], strict=True):
+        dyaw = np.angle(np.exp(1j * (b[2] - a[2])))
+        n = int(np.ceil(np.linalg.norm(b[:2] - a[:2]) / step)) + 1
+        best = np.inf
+        for t in np.linspace(0.0, 1.0, n):
+            state.setXY(*(a[:2] + t * (b[:2] - a[:2])))
+            state.setYaw(a[2] + t * dyaw)
+            best = min(best, checker.clearance(state))
+        per_segment.append(best)
+    return np.array(per_segment)
+
+
+@pytest.mark.parametrize("c", [None, 0.1, 0.25])
+def test_rk4_stage_keeps_the_footprint_clearance(c):
+    # A disc robot (0.2 m) on random maps at 0.5 m per cell, FCL distances: the result's
+    # footprint clearance is at least min(c, the input's) along every segment, to within the
+    # bound the sampling documents (half a check step); by default c is the input's own.
+    from tests.reference import random_grid
+
+    rng = np.random.default_rng(4)
+    done = 0
+    while done < 3:
+        grid = random_grid(rng, (14, 18), density=0.2)
+        grid = GridMap(grid.occupancy, resolution=0.5)
+        world = collision.CollisionWorld.from_grid(grid)
+        si = make_space_information(grid, lambda si: validity.FCLValidityChecker(
+            si, world, collision.Footprint.circle(0.2)), kind="se2")
+        free = np.argwhere(grid.free)
+        (sy, sx), (gy, gx) = free[0], free[-1]
+        res = plan(grid, (int(sx), int(sy)), (int(gx), int(gy)), method="astar")
+        if not res.found or len(res.path) < 4:
+            continue
+        done += 1
+        pts = grid.to_world(res.path)
+        path = array_to_path(si, pts)
+        smoother = RK4Smoother(si, grid=grid, min_clearance=c)
+        assert smoother.checker.clearance_source == "footprint"
+        smoother.smooth(path)
+        out = path_to_array(path)
+        rep = smoother.last_report
+        assert rep.valid and path.check()
+        inp = np.column_stack([pts, np.zeros(len(pts))])
+        own = _fcl_clearances(si, inp).min()
+        target = own if c is None else min(c, own)
+        got = _fcl_clearances(si, out)
+        tolerance = smoother.checker.check_step * grid.resolution / 2  # a disc: no yaw term
+        assert got.min() >= target - tolerance, (got.min(), target)
+        assert rep.min_clearance == pytest.approx(target, abs=0.01)
+
+
+def test_rk4_stage_point_robot_clearance_is_the_grid_distance():
+    grid = maze()
+    si = make_space_information(grid, kind="r2")
+    smoother = RK4Smoother(si, grid=grid, min_clearance=0.5 * grid.resolution)
+    assert smoother.checker.clearance_source == "grid"
+    pts = world_path(grid)
+    path = array_to_path(si, pts)
+    assert smoother.smooth(path)
+    out = grid.to_map(path_to_array(path)[:, :2])
+    from tests.reference import shapely_segment_clearances
+
+    e = shapely_segment_clearances(grid.to_map(pts), grid).min()
+    assert shapely_segment_clearances(out, grid).min() >= min(0.5, e) - 1e-9
+
+
+def test_rk4_stage_paper_preset_and_a_checker_without_clearance():
+    grid = maze()
+    si = make_space_information(grid, lambda si: lambda state: True, kind="r2")
+    smoother = RK4Smoother(si, "paper", grid=grid)
+    assert smoother.params == RK4Smoother(si, grid=grid).params.replace(
+        radius=0.5, repulsion="nearest", min_clearance=0.0)
+    assert smoother.checker.clearance_source is None  # a plain function: no constraint
+    path = array_to_path(si, world_path(grid))
+    smoother.smooth(path)
+    assert smoother.last_report.min_clearance == 0.0

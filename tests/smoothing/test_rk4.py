@@ -19,7 +19,7 @@ from improved_astar.search.plan import plan
 from improved_astar.smoothing.checkers import GridChecker
 from improved_astar.smoothing.distance import path_is_free
 from improved_astar.smoothing.rk4 import RK4Params, force_terms, resample_path, smooth_rk4
-from tests.reference import dense_free
+from tests.reference import dense_free, shapely_segment_clearances
 
 
 def _empty(n: int = 40) -> GridMap:
@@ -371,3 +371,129 @@ def test_ranges_that_would_exhaust_memory_time_or_floats(overrides, words):
 def test_parameters_out_of_range(name, value):
     with pytest.raises(ValueError, match=name):
         smooth_rk4(np.array([[1.5, 1.5], [2.5, 2.5], [3.5, 2.5]]), _empty(10), **{name: value})
+
+
+# -- the clearance constraint --------------------------------------------------------------------
+def _random_problems(seed: int, count: int, size: int = 20):
+    """``count`` random maps (20 % or 30 %) with a corner-to-corner path of each method."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < count:
+        occ = rng.random((size, size)) < rng.choice([0.2, 0.3])
+        occ[0, 0] = occ[-1, -1] = False
+        grid = GridMap(occ)
+        method = ("astar", "improved", "theta*")[len(out) % 3]
+        res = plan(grid, (0, 0), (size - 1, size - 1), method=method)
+        if res.found:
+            out.append((grid, res.path))
+    return out
+
+
+@pytest.mark.parametrize("c", [None, 0.3, 0.5, 0.8])
+def test_clearance_bound_holds_on_random_maps(c):
+    # The bound, checked with shapely's distances (independent of the package's geometry):
+    # each segment of the result keeps min(c, the input's clearance on that segment), and
+    # by default c is the input's own (minimum) clearance.
+    for grid, path in _random_problems(3, 6):
+        p0 = resample_path(path, 1.0)[0]
+        out, rep = smooth_rk4(path, grid, min_clearance=c)
+        assert rep.valid and len(out) == len(p0)
+        e = shapely_segment_clearances(p0, grid)
+        got = shapely_segment_clearances(out, grid)
+        wanted = np.minimum(e.min() if c is None else c, e)
+        assert np.all(got >= wanted - 1e-9), (got - wanted).min()
+        assert rep.min_clearance == pytest.approx(wanted.min(), abs=1e-9)
+        # where the input is closer than c, the result is not closer than the input there
+        tight = e < (e.min() if c is None else c)
+        assert np.all(got[tight] >= e[tight] - 1e-9)
+
+
+def test_clearance_is_kept_by_the_integration_not_by_rejection():
+    # A grid path keeps its 0.5 cells, shortened: the projection inside the integration does
+    # it (nothing left for the repair), and the result is shorter than the input.
+    for grid, path in _random_problems(5, 4)[:2]:
+        out, rep = smooth_rk4(path, grid)
+        assert rep.min_clearance == pytest.approx(0.5)
+        assert rep.clearance_repairs == 0 and rep.reverted == 0
+        assert shapely_segment_clearances(out, grid).min() >= 0.5 - 1e-9
+        assert np.sum(np.hypot(*np.diff(out, axis=0).T)) < np.sum(
+            np.hypot(*np.diff(path, axis=0).T)) - 0.3
+
+
+def test_the_paper_preset_lowers_clearance_the_default_does_not():
+    # What issue 15 measured: eq. 6-9 alone pull grid paths toward corners.
+    closer = 0
+    for grid, path in _random_problems(11, 6):
+        paper, _ = smooth_rk4(path, grid, "paper")
+        default, _ = smooth_rk4(path, grid)
+        own = shapely_segment_clearances(resample_path(path, 1.0)[0], grid).min()
+        assert shapely_segment_clearances(default, grid).min() >= own - 1e-9
+        closer += shapely_segment_clearances(paper, grid).min() < own - 0.05
+    assert closer >= 3
+
+
+def test_paper_preset_is_the_literal_equations():
+    # One RK4 step of eq. 6-9, written out here from the paper (nearest obstacle, r = 0.5, h
+    # = 1, fixed end points), against smooth_rk4(..., "paper") on a path beside a wall.
+    paper = RK4Params.preset("paper")
+    assert (paper.alpha, paper.beta, paper.gamma, paper.max_iterations, paper.threshold) == (
+        0.1, 0.3, 0.6, 100, 0.01)
+    assert (paper.radius, paper.repulsion, paper.min_clearance, paper.step) == (
+        0.5, "nearest", 0.0, 1.0)
+    occ = np.zeros((10, 10), bool)
+    occ[5, :] = True  # a wall y in [5, 6]
+    grid = GridMap(occ)
+    p0 = np.array([[2.0, 4.0], [3.0, 4.7], [4.0, 4.6], [5.0, 4.0]])
+
+    def literal(p):
+        f = np.zeros_like(p)
+        for i in (1, 2):
+            f[i] = 0.1 * (p0[i] - p[i]) + 0.3 * (p[i - 1] + p[i + 1] - 2 * p[i])
+            d = 5.0 - p[i, 1]  # the wall is straight above
+            if d < 0.5:
+                f[i] += 0.6 * (1 / d - 1 / 0.5) / d**2 * np.array([0.0, -1.0])
+        return f
+
+    out, rep = smooth_rk4(p0, grid, "paper", max_iterations=1, spacing=math.inf,
+                          min_distance=0.05)
+    h = rep.step_history[0]
+    assert h < 1.0  # the step control: the repulsion at d = 0.3 is stiff
+    k1 = literal(p0)
+    k2 = literal(p0 + 0.5 * h * k1)
+    k3 = literal(p0 + 0.5 * h * k2)
+    k4 = literal(p0 + h * k3)
+    np.testing.assert_allclose(out, p0 + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), atol=1e-12)
+
+
+def test_sum_repulsion_adds_the_squares_and_cancels_in_a_corridor():
+    occ = np.zeros((7, 7), bool)
+    occ[2, :] = occ[4, :] = True  # a corridor y in [3, 4]
+    grid = GridMap(occ)
+    centre = np.array([[3.5, 3.5]])
+    both = force_terms(centre, centre, grid, gamma=0.6, radius=0.75, fix_endpoints=False)
+    np.testing.assert_allclose(both["repel"], 0.0, atol=1e-12)  # the walls cancel
+    near = np.array([[3.5, 3.3]])  # 0.3 from the lower wall, 0.7 from the upper one
+    f = force_terms(near, near, grid, gamma=0.6, radius=0.75, fix_endpoints=False)["repel"]
+    mag = lambda d: 0.6 * (1 / d - 1 / 0.75) / d**2  # noqa: E731
+    # below: the square under the point (0.3) and its two neighbours (corner distance
+    # sqrt(0.5^2 + 0.3^2) = 0.583); above: one square at 0.7 and two at 0.86 > r.
+    dc = math.hypot(0.5, 0.3)
+    expect_y = mag(0.3) + 2 * mag(dc) * 0.3 / dc - mag(0.7)
+    np.testing.assert_allclose(f, [[0.0, expect_y]], rtol=1e-12, atol=1e-12)
+    nearest = force_terms(near, near, grid, gamma=0.6, radius=0.75, fix_endpoints=False,
+                          repulsion="nearest")["repel"]
+    np.testing.assert_allclose(nearest, [[0.0, mag(0.3)]], rtol=1e-12)
+
+
+@pytest.mark.parametrize("overrides, words", [
+    ({"min_clearance": -0.5}, "min_clearance must be a number in [0, 1000]"),
+    ({"min_clearance": math.nan}, "min_clearance must be a number in [0, 1000]"),
+    ({"min_clearance": "wide"}, "min_clearance must be a number in [0, 1000]"),
+    ({"repulsion": "all"}, "repulsion"),
+])
+def test_bad_clearance_options(overrides, words):
+    with pytest.raises(ParameterError, match=re.escape(words)):
+        smooth_rk4(np.array([[1.5, 1.5], [2.5, 2.5], [4.5, 2.5]]), _empty(10), **overrides)
+    with pytest.raises(ParameterError, match="unknown RK4 preset 'fast'; presets: default, "
+                                             "paper"):
+        smooth_rk4(np.array([[1.5, 1.5], [2.5, 2.5], [4.5, 2.5]]), _empty(10), "fast")
