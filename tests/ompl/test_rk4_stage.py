@@ -205,7 +205,7 @@ def test_rk4_stage_keeps_the_footprint_clearance(c):
         grid = random_grid(rng, (14, 18), density=0.2)
         grid = GridMap(grid.occupancy, resolution=0.5)
         world = collision.CollisionWorld.from_grid(grid)
-        si = make_space_information(grid, lambda si: validity.FCLValidityChecker(
+        si = make_space_information(grid, lambda si, world=world: validity.FCLValidityChecker(
             si, world, collision.Footprint.circle(0.2)), kind="se2")
         free = np.argwhere(grid.free)
         (sy, sx), (gy, gx) = free[0], free[-1]

@@ -2,11 +2,13 @@
 
 The whole loop of :func:`improved_astar.smoothing.rk4.integrate_reference` (the numpy
 reference, which the tests hold this to ~1e-9) with the exact grid repulsion of
-:class:`improved_astar.smoothing.checkers.GridChecker` inline, for detection radii below one
-cell (or, summed, at most one). It mirrors the reference operation by operation (same tie-breaks, same evaluation order)
-so both follow the same trajectory. ``padded``: occupancy ``[y, x]`` with ONE ring of border
-cells (blocked when ``border``); map point p is padded point p + 1; the map is
-``padded.shape[::-1] - 2`` cells.
+:class:`improved_astar.smoothing.checkers.GridChecker` inline (nearest obstacle or summed over
+the squares), for detection radii up to one cell, and the clearance constraint: exact
+segment-to-square distances (:func:`segment_obstacle`) and the projection after each step
+(:func:`project_clearance`, which the reference calls too). It mirrors the reference
+operation by operation (same tie-breaks, same evaluation order) so both follow the same
+trajectory. ``padded``: occupancy ``[y, x]`` with ONE ring of border cells (blocked when
+``border``); map point p is padded point p + 1; the map is ``padded.shape[::-1] - 2`` cells.
 """
 
 from __future__ import annotations

@@ -188,7 +188,7 @@ class SpaceInformationChecker:
             return out
         yaw = self.yaws(points, blend) if self.se2 else np.zeros(len(points))
         state = self.si.allocState()  # owned by Python: never si.freeState() it (double free)
-        for k, (i, xy, th) in enumerate(self._samples(points, yaw, index)):
+        for k, (xy, th) in enumerate(self._samples(points, yaw, index)):
             best = math.inf
             for (x, y), a in zip(xy.tolist(), th.tolist(), strict=True):
                 if self.se2:
@@ -202,16 +202,15 @@ class SpaceInformationChecker:
         return out
 
     def _samples(self, points, yaw, index):
-        """Per segment ``i`` of ``index``: ``(i, world xy (S, 2), yaw (S,))`` at
-        ``check_step``, the start included."""
+        """Per segment of ``index``: ``(world xy (S, 2), yaw (S,))`` at ``check_step``, the
+        start included."""
         a, b = points[index], points[index + 1]
         ya, dyaw = yaw[index], _wrap(yaw[index + 1] - yaw[index])
         span = np.hypot(*(b - a).T) + (0.5 * np.abs(dyaw) / self.scale if self.se2 else 0.0)
         n = np.maximum(np.ceil(span / self.check_step), 1).astype(np.intp)
         for k, count in enumerate(n):
             t = np.arange(0, count + 1) / count
-            yield (int(index[k]), self.to_world(a[k] + t[:, None] * (b[k] - a[k])),
-                   ya[k] + t * dyaw[k])
+            yield self.to_world(a[k] + t[:, None] * (b[k] - a[k])), ya[k] + t * dyaw[k]
 
     # coordinates
     def to_world(self, points: np.ndarray) -> np.ndarray:
