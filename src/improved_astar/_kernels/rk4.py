@@ -273,7 +273,8 @@ def segment_obstacle(padded, border, ax, ay, bx, by, limit):
                    or max(ay, by) > h - 2.0):
         ex, ey = (ax, ay) if (ax < 0.0 or ax > w - 2.0 or ay < 0.0 or ay > h - 2.0) else (bx, by)
         return 0.0, ex, ey, ex, ey
-    reach = int(np.ceil(limit)) + 1
+    # A square closer than ``limit`` lies within floor(limit) + 1 cells of the segment's box.
+    reach = int(np.floor(limit)) + 1
     lx0 = int(np.floor(min(ax, bx) + 1.0)) - reach
     lx1 = int(np.floor(max(ax, bx) + 1.0)) + reach
     ly0 = int(np.floor(min(ay, by) + 1.0)) - reach
@@ -385,10 +386,15 @@ def project_clearance(p, anchor, padded, border, targets, fixed, sweeps):
             return 0
     halvings = np.zeros(m, np.int64)
     pulled = 0
+    for i in range(m - 1):
+        dirty[i] = targets[i] > 0.0
     changed = True
     while changed:
         changed = False
         for i in range(m - 1):
+            if not dirty[i]:
+                continue
+            dirty[i] = False
             if not _short(p, padded, border, targets, i):
                 continue
             for j in (i, i + 1):
@@ -404,6 +410,9 @@ def project_clearance(p, anchor, padded, border, targets, fixed, sweeps):
                     p[j, 0] = anchor[j, 0] + 0.5 * (p[j, 0] - anchor[j, 0])
                     p[j, 1] = anchor[j, 1] + 0.5 * (p[j, 1] - anchor[j, 1])
                 changed = True
+                for k in (j - 1, j):  # the segments beside the moved point
+                    if 0 <= k < m - 1:
+                        dirty[k] = targets[k] > 0.0
     return pulled
 
 
