@@ -470,10 +470,12 @@ def test_sum_repulsion_adds_the_squares_and_cancels_in_a_corridor():
     occ[2, :] = occ[4, :] = True  # a corridor y in [3, 4]
     grid = GridMap(occ)
     centre = np.array([[3.5, 3.5]])
-    both = force_terms(centre, centre, grid, gamma=0.6, radius=0.75, fix_endpoints=False)
+    both = force_terms(centre, centre, grid, gamma=0.6, radius=0.75, fix_endpoints=False,
+                       repulsion="sum")
     np.testing.assert_allclose(both["repel"], 0.0, atol=1e-12)  # the walls cancel
     near = np.array([[3.5, 3.3]])  # 0.3 from the lower wall, 0.7 from the upper one
-    f = force_terms(near, near, grid, gamma=0.6, radius=0.75, fix_endpoints=False)["repel"]
+    f = force_terms(near, near, grid, gamma=0.6, radius=0.75, fix_endpoints=False,
+                    repulsion="sum")["repel"]
     mag = lambda d: 0.6 * (1 / d - 1 / 0.75) / d**2  # noqa: E731
     # below: the square under the point (0.3) and its two neighbours (corner distance
     # sqrt(0.5^2 + 0.3^2) = 0.583); above: one square at 0.7 and two at 0.86 > r.

@@ -1,5 +1,5 @@
-"""RK4 force-field path smoothing (paper section 3.2, eq. 6-9), as a function and as an OMPL
-path-simplifier stage, plus pipelines that mix it with OMPL's own simplifier stages.
+"""RK4 force-field path smoothing (paper section 3.2, eq. 6-9), with a clearance constraint.
+The OMPL path-simplifier stage built on it is :mod:`improved_astar.ompl.rk4_stage`.
 
 The model: every path point is a unit mass whose velocity is the resultant force
 (``dP/dt = F(P)``), integrated with classical RK4 (eq. 6),
@@ -7,7 +7,39 @@ The model: every path point is a unit mass whose velocity is the resultant force
 * ``F_attract = alpha * (P_original - P)`` (eq. 7), pulls each point back to its input place;
 * ``F_smooth  = beta * (P_prev + P_next - 2 P)`` (eq. 8), a discrete spring / Laplacian;
 * ``F_repel   = gamma * (1/d - 1/r) * d_vec / d**2`` for ``d < r``, else 0 (eq. 9), with ``d``
-  the distance to the nearest obstacle and ``d_vec`` the unit vector away from it.
+  the distance to the obstacle and ``d_vec`` the unit vector away from it.
+
+How the repulsion scales: ``d`` and ``r`` are in the path's units (cells on a grid, so the
+force does not depend on the map's resolution in metres). Eq. 9 is zero at ``d = r`` and
+grows like ``gamma / d**3`` close to an obstacle (``(1/d - 1/r) / d**2``): at ``r = 0.5``,
+``gamma = 0.6`` gives 0 at 0.5 cells, 2.6 at 0.3, 48 at 0.1, against springs of
+``beta = 0.3`` times a kink of a fraction of a cell. So it is a wall that stops the springs
+close to the obstacle, not a force that holds the path half a cell away: measured on 100
+random 20 x 20 maps (20 % and 30 %, corner to corner), eq. 6-9 alone shorten grid paths by
+6.5-7.8 % and lower their minimum clearance from 0.50 to 0.33-0.39 cells (the ``paper``
+preset; issue 15). Keeping the clearance is therefore the job of the constraint below, and
+the repulsion's ``r`` is chosen for the springs: with ``r > 0.5`` it acts on grid paths
+already (they run half a cell from the walls they follow) and pushes them off the walls,
+which costs the length the springs gained (``r = 0.75``, summed: 2.0 % shorter instead of
+3.2 %, mean clearance +0.03 cells).
+
+The clearance constraint (``min_clearance = c``, :func:`smooth_rk4`): segment ``i`` of the
+result is at least ``min(c, e_i)`` from the obstacles, ``e_i`` the clearance of segment ``i``
+of the (resampled) input, as a continuous segment: never closer than ``c`` except where the
+input already is, and there never closer than the input. Default ``c``: the input's own
+clearance (its minimum), so a grid path keeps 0.5 cells; ``0`` switches it off (the paper's
+behaviour, a shorter and tighter path). It is part of the integration: after every RK4 step
+each segment closer than its target is pushed out along the normal from its nearest obstacle
+point, and a segment that pushes cannot settle (two constraints meeting exactly, e.g. a gap
+exactly ``2 c`` wide) has its step there shortened (its end points pulled toward the points
+before the step, which met the constraint): see
+:func:`improved_astar._kernels.rk4.project_clearance`. On a grid this is exact (distances to
+the squares, map border included); through another checker it needs ``segments_clearance``
+and ``project`` (:class:`~improved_astar.smoothing.checkers.PathChecker`).
+
+Presets (:data:`PRESETS`): ``default`` is :class:`RK4Params` as declared (the constraint on,
+``min_clearance=None``); ``paper`` is eq. 6-9 as the paper writes them and the reproduction
+runs them (``min_clearance=0``). Both share the paper's gains and the choices below.
 
 The choices the paper leaves open, each a parameter of :func:`smooth_rk4`:
 
@@ -20,13 +52,14 @@ The choices the paper leaves open, each a parameter of :func:`smooth_rk4`:
     springs pull chords through obstacles. Splitting only adds points on the input, so the
     resampled input is exactly as valid as the input: it is the fallback of the repair.
 ``radius = 0.5`` (cells), the detection radius ``r``
-    Half the narrowest gap between two obstacle squares that do not touch (one cell). The
-    repulsion comes from the *nearest* obstacle, so on the centre line of a corridor its
-    direction flips; with ``r <= 0.5`` the force is already zero there and points settle,
-    with a larger ``r`` they chatter from wall to wall (seen with ``r = 1``: paths got longer
-    and never converged). Grid paths run through cell centres, half a cell from the walls
-    they follow, so they start with no repulsion; it acts where the springs pull the path
-    toward an obstacle, which is the role the paper gives it (keep the path out).
+    Half the narrowest gap between two obstacle squares that do not touch (one cell). With
+    the nearest obstacle (below) the repulsion's direction flips on the centre line of a
+    corridor; with ``r <= 0.5`` the force is already zero there and points settle, with a
+    larger ``r`` they chatter from wall to wall (``r = 0.6``: grid paths only 0.9 % shorter,
+    and with ``r = 1`` they got longer and never converged). Grid paths run through cell
+    centres, half a cell from the walls they follow, so they start with no repulsion; it
+    acts where the springs pull the path toward an obstacle, which is the role the paper
+    gives it (keep the path out). ``repulsion="sum"`` allows a larger ``r`` (see below).
 ``step = 1.0``, the RK4 step ``h``
     The largest round step inside RK4's stability interval (about ``-2.78 < h*lambda < 0``)
     for the paper's spring terms: their stiffest mode is ``alpha + 4 beta = 1.3``. With
@@ -39,7 +72,8 @@ The choices the paper leaves open, each a parameter of :func:`smooth_rk4`:
     oscillate and blow up. (Near obstacles ``h`` is typically 0.1-0.2, so 100 iterations may
     end before ``threshold`` is met: ``report.converged`` says so.)
 ``threshold = 0.01`` and what "change" measures
-    ``change`` = the largest displacement of any point in one iteration, in cells, scaled by
+    ``change`` = the largest displacement of any point in one iteration (after the
+    constraint's projection: a step it undoes is no change), in cells, scaled by
     ``step / h_used`` when the step was reduced (i.e. ``step`` times the largest point
     velocity), so a smaller step cannot fake convergence. Iteration stops when
     ``change < threshold`` or after ``max_iterations = 100``.
@@ -51,27 +85,35 @@ The choices the paper leaves open, each a parameter of :func:`smooth_rk4`:
     finite for a point that an RK4 stage carries into an obstacle (its direction then comes
     from the signed distance, pointing out of the obstacle). The step never drops below
     ``step / 1000`` (bounded work); a point that close is left to the repair.
-Sum over obstacles in eq. 9
-    On a grid the blocked squares form one obstacle set and ``d``, ``d_vec`` are its exact
-    distance and direction (:mod:`improved_astar.distance`). Summing over cells instead would
-    count one straight wall several times, more at finer resolution. In a polygon world
-    (:class:`SpaceInformationChecker` with ``world=``) it is the nearest polygon, from exact
-    2-D distances (shapely; python-fcl's GJK distances are unreliable, see
-    :mod:`improved_astar.ompl.collision`).
+The sum over obstacles in eq. 9 (``repulsion``)
+    ``"nearest"`` (default): on a grid the blocked squares form one obstacle set and ``d``,
+    ``d_vec`` are its exact distance and direction (:mod:`improved_astar.smoothing.distance`).
+    ``"sum"``: eq. 9 summed over every blocked cell's square closer than ``r`` (the compiled
+    loop for ``r <= 1``): the two walls of a corridor cancel on its centre line, so larger
+    radii settle, but one straight wall counts once or twice depending on where the point is
+    along it (twice where the foot of the perpendicular is near a cell boundary). At
+    ``r = 0.5`` the two gave the same paths on the 100 maps above. In a polygon world
+    (:class:`~improved_astar.ompl.rk4_stage.SpaceInformationChecker` with ``world=``) it is
+    the nearest polygon, from exact 2-D distances (shapely; python-fcl's GJK distances are
+    unreliable, see :mod:`improved_astar.ompl.collision`).
 
 The guarantee (after the iterations): the paper corrects points inside obstacles by linear
 interpolation between their valid neighbours; this is done first. Then every segment is
 checked as a continuous curve (exactly on a grid, through the validity checker at a fine
-resolution otherwise). On each stretch that is still invalid the points are pulled back
-toward the (resampled) input, ``P = P_in + lam * (P_smoothed - P_in)`` with ``lam`` halved
-round by round (and tapered over a few neighbours to avoid kinks) until valid; ``lam = 0`` is
-the input itself, so the result is never less valid than the input. End points are kept.
+resolution otherwise), and against its clearance target. On each stretch that still fails
+the points are pulled back toward the (resampled) input,
+``P = P_in + lam * (P_smoothed - P_in)`` with ``lam`` halved round by round (and tapered
+over a few neighbours to avoid kinks) until it passes; ``lam = 0`` is the input itself, so
+the result is never less valid than the input. End points are kept. With the constraint in
+the integration the clearance part of this is a safety net (``report.clearance_repairs``:
+0 on the 100 maps above).
 
 Speed: when the checker's ``repulsion_grid`` is a grid (a :class:`GridMap`, or the OMPL
-stage with a grid) and ``radius < 1``, the iterations run as one compiled loop
+stage with a grid) and ``radius <= 1``, the iterations run as one compiled loop
 (:mod:`improved_astar._kernels.rk4`); every other checker gets the numpy
 :func:`integrate_reference`, which the tests hold the compiled loop to (same trajectory to
-~1e-9).
+~1e-9). The constraint costs time: on the 20 x 20 maps about 15-25 ms a path against 3-4 ms
+without it (the projection runs after every step).
 """
 
 from __future__ import annotations
@@ -223,7 +265,7 @@ class RK4Params:
     spacing: float = 1.0
     fix_endpoints: bool = True
     min_distance: float = 0.05
-    repulsion: Repulsion = Repulsion.SUM
+    repulsion: Repulsion = Repulsion.NEAREST
     min_clearance: float | None = None
 
     def __post_init__(self) -> None:
