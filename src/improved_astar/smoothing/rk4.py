@@ -12,16 +12,18 @@ The model: every path point is a unit mass whose velocity is the resultant force
 How the repulsion scales: ``d`` and ``r`` are in the path's units (cells on a grid, so the
 force does not depend on the map's resolution in metres). Eq. 9 is zero at ``d = r`` and
 grows like ``gamma / d**3`` close to an obstacle (``(1/d - 1/r) / d**2``): at ``r = 0.5``,
-``gamma = 0.6`` gives 0 at 0.5 cells, 2.6 at 0.3, 48 at 0.1, against springs of
-``beta = 0.3`` times a kink of a fraction of a cell. So it is a wall that stops the springs
-close to the obstacle, not a force that holds the path half a cell away: measured on 100
-random 20 x 20 maps (20 % and 30 %, corner to corner), eq. 6-9 alone shorten grid paths by
-6.5-7.8 % and lower their minimum clearance from 0.50 to 0.33-0.39 cells (the ``paper``
-preset; issue 15). Keeping the clearance is therefore the job of the constraint below, and
-the repulsion's ``r`` is chosen for the springs: with ``r > 0.5`` it acts on grid paths
+``gamma = 0.6`` gives 0 at 0.5 cells, 1.9 at 0.4, 8.9 at 0.3, 480 at 0.1 (cells per unit
+time), against springs of ``beta = 0.3`` times a kink of a fraction of a cell. So it is a
+wall that stops the springs close to the obstacle, not a force that holds the path half a
+cell away: measured on 100 random 20 x 20 maps (seeds 1-50 at 20 % and 30 %, corner to
+corner, basic and improved A*), eq. 6-9 alone shorten grid paths by 6.6 % and lower their
+minimum clearance from 0.50 to 0.36 cells on average (the ``paper`` preset; issue 15
+measured the same); with the constraint (the default) they are 3.2 % shorter and keep 0.50
+cells on every path. Keeping the clearance is the constraint's job, and the repulsion's
+``r`` is chosen for the springs: with ``r > 0.5`` it acts on grid paths
 already (they run half a cell from the walls they follow) and pushes them off the walls,
-which costs the length the springs gained (``r = 0.75``, summed: 2.0 % shorter instead of
-3.2 %, mean clearance +0.03 cells).
+which costs the length the springs gained (``r = 0.75``, summed, on 20 of these maps: 2.0 %
+shorter instead of 3.0 %, mean clearance +0.03 cells).
 
 The clearance constraint (``min_clearance = c``, :func:`smooth_rk4`): segment ``i`` of the
 result is at least ``min(c, e_i)`` from the obstacles, ``e_i`` the clearance of segment ``i``
@@ -34,8 +36,9 @@ point, and a segment that pushes cannot settle (two constraints meeting exactly,
 exactly ``2 c`` wide) has its step there shortened (its end points pulled toward the points
 before the step, which met the constraint): see
 :func:`improved_astar._kernels.rk4.project_clearance`. On a grid this is exact (distances to
-the squares, map border included); through another checker it needs ``segments_clearance``
-and ``project`` (:class:`~improved_astar.smoothing.checkers.PathChecker`).
+the squares, map border included; "at least" to 1e-9 cells of float round-off); through
+another checker it needs ``segments_clearance`` and ``project``
+(:class:`~improved_astar.smoothing.checkers.PathChecker`).
 
 Presets (:data:`PRESETS`): ``default`` is :class:`RK4Params` as declared (the constraint on,
 ``min_clearance=None``); ``paper`` is eq. 6-9 as the paper writes them and the reproduction
@@ -55,11 +58,12 @@ The choices the paper leaves open, each a parameter of :func:`smooth_rk4`:
     Half the narrowest gap between two obstacle squares that do not touch (one cell). With
     the nearest obstacle (below) the repulsion's direction flips on the centre line of a
     corridor; with ``r <= 0.5`` the force is already zero there and points settle, with a
-    larger ``r`` they chatter from wall to wall (``r = 0.6``: grid paths only 0.9 % shorter,
-    and with ``r = 1`` they got longer and never converged). Grid paths run through cell
-    centres, half a cell from the walls they follow, so they start with no repulsion; it
-    acts where the springs pull the path toward an obstacle, which is the role the paper
-    gives it (keep the path out). ``repulsion="sum"`` allows a larger ``r`` (see below).
+    larger ``r`` they chatter from wall to wall (``r = 0.6``: grid paths only 0.9 % shorter
+    on 20 of the maps above, and with ``r = 1`` they got longer and never converged). Grid
+    paths run through cell centres, half a cell from the walls they follow, so they start
+    with no repulsion; it acts where the springs pull the path toward an obstacle, which is
+    the role the paper gives it (keep the path out). ``repulsion="sum"`` allows a larger
+    ``r`` (see below).
 ``step = 1.0``, the RK4 step ``h``
     The largest round step inside RK4's stability interval (about ``-2.78 < h*lambda < 0``)
     for the paper's spring terms: their stiffest mode is ``alpha + 4 beta = 1.3``. With
@@ -92,7 +96,8 @@ The sum over obstacles in eq. 9 (``repulsion``)
     loop for ``r <= 1``): the two walls of a corridor cancel on its centre line, so larger
     radii settle, but one straight wall counts once or twice depending on where the point is
     along it (twice where the foot of the perpendicular is near a cell boundary). At
-    ``r = 0.5`` the two gave the same paths on the 100 maps above. In a polygon world
+    ``r = 0.5`` the two gave nearly the same paths on the 100 maps above (no point more than
+    0.007 cells apart). In a polygon world
     (:class:`~improved_astar.ompl.rk4_stage.SpaceInformationChecker` with ``world=``) it is
     the nearest polygon, from exact 2-D distances (shapely; python-fcl's GJK distances are
     unreliable, see :mod:`improved_astar.ompl.collision`).
@@ -112,8 +117,8 @@ Speed: when the checker's ``repulsion_grid`` is a grid (a :class:`GridMap`, or t
 stage with a grid) and ``radius <= 1``, the iterations run as one compiled loop
 (:mod:`improved_astar._kernels.rk4`); every other checker gets the numpy
 :func:`integrate_reference`, which the tests hold the compiled loop to (same trajectory to
-~1e-9). The constraint costs time: on the 20 x 20 maps about 15-25 ms a path against 3-4 ms
-without it (the projection runs after every step).
+~1e-9). The constraint costs time: on the 100 maps above 20 ms a path against 3.6 ms
+without it (the ``paper`` preset; the projection runs after every step).
 """
 
 from __future__ import annotations
