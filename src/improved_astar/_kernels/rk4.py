@@ -124,7 +124,7 @@ def _rk4_sum(padded, px, py, radius, dmin):
     # squares around the point's cell can be), for a point outside the obstacles: the sum of
     # (1/d - 1/r) / d**2 times the unit vector away from each square, and the sum of the
     # magnitudes' slopes |d/dd| (each d floored at ``dmin``). Row-major (dy, dx) order, as
-    # GridChecker.repulsion_field.
+    # GridChecker.repulsion_terms.
     h, w = padded.shape
     lx = px + 1.0
     ly = py + 1.0

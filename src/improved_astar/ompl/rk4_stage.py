@@ -154,13 +154,13 @@ class SpaceInformationChecker:
         if self.repulsion_grid is None:
             self.project = None
             self.frame_targets = None
-            self.repulsion_field = None
+            self.repulsion_terms = None
 
-    def repulsion_field(self, points: np.ndarray, radius: float,
-                        min_distance: float) -> tuple[np.ndarray, np.ndarray]:
-        """Eq. 9 summed over the obstacle squares of ``grid`` (see
-        :meth:`~improved_astar.smoothing.checkers.GridChecker.repulsion_field`)."""
-        return self.grid_checker.repulsion_field(points, radius, min_distance)
+    def repulsion_terms(self, points: np.ndarray, radius: float
+                        ) -> tuple[np.ndarray, np.ndarray]:
+        """The obstacle squares of ``grid`` closer than ``radius`` (see
+        :meth:`~improved_astar.smoothing.checkers.GridChecker.repulsion_terms`)."""
+        return self.grid_checker.repulsion_terms(points, radius)
 
     def project(self, points: np.ndarray, anchor: np.ndarray, targets: np.ndarray,
                 fixed: bool, sweeps: int) -> None:

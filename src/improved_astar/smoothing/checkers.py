@@ -57,12 +57,12 @@ class PathChecker(Protocol):
         ``sweeps`` passes of pushes): the clearance constraint inside the integration."""
         ...
 
-    def repulsion_field(self, points: np.ndarray, radius: float,
-                        min_distance: float) -> tuple[np.ndarray, np.ndarray]:
+    def repulsion_terms(self, points: np.ndarray, radius: float
+                        ) -> tuple[np.ndarray, np.ndarray]:
         """Optional (``repulsion="sum"``; without it, the nearest obstacle). For points
-        outside the obstacles: eq. 9 without gamma summed over the obstacles closer than
-        ``radius``, ``(N, 2)``, and the sum of its terms' slopes ``|d/dd|`` ``(N,)``, with each
-        ``d`` floored at ``min_distance``."""
+        outside the obstacles, every obstacle closer than ``radius``: distance ``(N, K)``
+        (``inf`` in unused slots) and the unit direction away from it ``(N, K, 2)``; eq. 9 is
+        summed over them."""
         ...
 
     @property
@@ -110,38 +110,36 @@ class GridChecker:
             direction[inside] = out
         return d, direction
 
-    def repulsion_field(self, points: np.ndarray, radius: float,
-                        min_distance: float) -> tuple[np.ndarray, np.ndarray]:
-        """Eq. 9 (without gamma) summed over every obstacle square closer than ``radius``:
-        see :meth:`PathChecker.repulsion_field`. The squares of the padded grid (the map and
-        one ring of border cells) within ``ceil(radius)`` cells of the point's cell."""
+    def repulsion_terms(self, points: np.ndarray, radius: float
+                        ) -> tuple[np.ndarray, np.ndarray]:
+        """Every obstacle square closer than ``radius`` (and not touching): distance
+        ``(N, K)`` (``inf`` in unused slots) and unit direction away from it ``(N, K, 2)``,
+        see :meth:`PathChecker.repulsion_terms`. The squares of the padded grid (the map and
+        one ring of border cells) within ``ceil(radius)`` cells of the point's cell, in
+        row-major ``(dy, dx)`` order (as the compiled loop adds them)."""
         p = np.asarray(points, float)
         padded = self.padded_occupancy()
         h, w = padded.shape
         local = p + 1.0
         cell = np.floor(local).astype(np.int64)
         reach = max(int(math.ceil(radius)), 1)
-        vec = np.zeros_like(p)
-        slope = np.zeros(len(p))
-        for oy in range(-reach, reach + 1):  # row-major (dy, dx), as the compiled loop
-            for ox in range(-reach, reach + 1):
-                sx, sy = cell[:, 0] + ox, cell[:, 1] + oy
-                inside = (sx >= 0) & (sx < w) & (sy >= 0) & (sy < h)
-                blocked = np.zeros(len(p), bool)
-                blocked[inside] = padded[sy[inside], sx[inside]]
-                near = np.stack([np.clip(local[:, 0], sx, sx + 1.0),
-                                 np.clip(local[:, 1], sy, sy + 1.0)], axis=1)
-                away = local - near
-                d2 = np.einsum("ij,ij->i", away, away)
-                use = blocked & (d2 < radius * radius) & (d2 > 0)
-                if not use.any():
-                    continue
-                d = np.sqrt(d2[use])
-                de = np.maximum(d, min_distance)
-                mag = (1.0 / de - 1.0 / radius) / (de * de)
-                vec[use] += mag[:, None] * away[use] / d[:, None]
-                slope[use] += np.abs(-3.0 / de**4 + 2.0 / (radius * de**3))
-        return vec, slope
+        offsets = [(ox, oy) for oy in range(-reach, reach + 1) for ox in range(-reach, reach + 1)]
+        dist = np.full((len(p), len(offsets)), np.inf)
+        direction = np.zeros((len(p), len(offsets), 2))
+        for k, (ox, oy) in enumerate(offsets):
+            sx, sy = cell[:, 0] + ox, cell[:, 1] + oy
+            inside = (sx >= 0) & (sx < w) & (sy >= 0) & (sy < h)
+            blocked = np.zeros(len(p), bool)
+            blocked[inside] = padded[sy[inside], sx[inside]]
+            near = np.stack([np.clip(local[:, 0], sx, sx + 1.0),
+                             np.clip(local[:, 1], sy, sy + 1.0)], axis=1)
+            away = local - near
+            d2 = np.einsum("ij,ij->i", away, away)
+            use = blocked & (d2 < radius * radius) & (d2 > 0)
+            d = np.sqrt(d2[use])
+            dist[use, k] = d
+            direction[use, k] = away[use] / d[:, None]
+        return dist, direction
 
     def segments_clearance(self, points: np.ndarray, blend: np.ndarray, index: np.ndarray,
                            limit: float) -> np.ndarray:

@@ -450,15 +450,19 @@ def _forces(p: np.ndarray, p0: np.ndarray, world: PathChecker, prm: RK4Params):
     stiffness = np.full(len(p), prm.alpha + 4.0 * prm.beta)
     near = np.flatnonzero(d < prm.radius)
     if prm.gamma != 0 and len(near):
-        summed = getattr(world, "repulsion_field", None) if prm.repulsion is Repulsion.SUM \
+        terms = getattr(world, "repulsion_terms", None) if prm.repulsion is Repulsion.SUM \
             else None
-        if summed is not None:  # outside the obstacles: the sum over them (inside: the way out)
+        if terms is not None:  # outside the obstacles: the sum over them (inside: the way out)
             out = near[d[near] > 0]
             near = near[d[near] == 0]
             if len(out):
-                vec, slope = summed(p[out], prm.radius, prm.min_distance)
-                repel[out] = prm.gamma * vec
-                stiffness[out] += prm.gamma * slope
+                dk, uk = terms(p[out], prm.radius)
+                used = np.isfinite(dk)
+                de = np.maximum(np.where(used, dk, prm.radius), prm.min_distance)
+                mag = np.where(used, _repel_magnitude(de, prm.radius), 0.0)
+                slope = np.where(used, np.abs(_repel_slope(de, prm.radius)), 0.0)
+                repel[out] = prm.gamma * np.einsum("nk,nkj->nj", mag, uk)
+                stiffness[out] += prm.gamma * slope.sum(axis=1)
         de = np.maximum(d[near], prm.min_distance)
         repel[near] = (prm.gamma * _repel_magnitude(de, prm.radius))[:, None] * direction[near]
         stiffness[near] += prm.gamma * np.abs(_repel_slope(de, prm.radius))
