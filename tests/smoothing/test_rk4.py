@@ -155,13 +155,19 @@ def test_property_random_maps_and_paths(seed, density, size, method):
     grid = GridMap(occ)
     res = plan(grid, (int(sx), int(sy)), (int(gx), int(gy)), method=method)
     assume(res.found and len(res.path) >= 3)
-    out, rep = smooth_rk4(res.path, grid)
-    assert rep.valid
-    assert dense_free(out, grid)
-    assert path_is_free(out, grid)
-    np.testing.assert_array_equal(out[0], res.path[0])
-    np.testing.assert_array_equal(out[-1], res.path[-1])
-    assert _inflections(out) <= _key_waypoints(res.path)
+    for preset in ("paper", "default"):
+        out, rep = smooth_rk4(res.path, grid, preset)
+        assert rep.valid
+        assert dense_free(out, grid)
+        assert path_is_free(out, grid)
+        np.testing.assert_array_equal(out[0], res.path[0])
+        np.testing.assert_array_equal(out[-1], res.path[-1])
+    # The paper's smoother adds no inflections; the default may (it wraps corners at exactly
+    # the input's clearance, README "What each smoother trades"), but keeps that clearance.
+    paper, _ = smooth_rk4(res.path, grid, "paper")
+    assert _inflections(paper) <= _key_waypoints(res.path)
+    own = shapely_segment_clearances(res.path, grid).min()
+    assert shapely_segment_clearances(out, grid).min() >= own - 1e-9
 
 
 # -- compiled integration against the numpy reference -------------------------------------------

@@ -151,6 +151,8 @@ class SpaceInformationChecker:
             self.clearance_source = None
         if self.clearance_source is None:
             self.segments_clearance = None  # no clearance: the constraint is off
+        if self.clearance_source != "grid":
+            self.points_clearance_bound = None  # a footprint's clearance is not the point's
         if self.repulsion_grid is None:
             self.project = None
             self.frame_targets = None
@@ -170,9 +172,16 @@ class SpaceInformationChecker:
     def frame_targets(self, p0: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """Clearance targets (metres) as the reference point's distance targets (cells) for
         :meth:`project`: ``(c + R) / resolution``, capped by the input's own distance."""
-        own = self.grid_checker.segments_clearance(p0, None, np.arange(len(p0) - 1), math.inf)
         wanted = np.where(targets > 0, (targets + self.reach) / self.scale, 0.0)
+        own = self.grid_checker.segments_clearance(p0, None, np.arange(len(p0) - 1),
+                                                   float(wanted.max()))
         return np.minimum(wanted, own)
+
+    def points_clearance_bound(self, points: np.ndarray) -> float:
+        """For a point robot on a grid: the smallest distance (metres) of ``points`` to the
+        obstacles (bounds the segments' clearance, see
+        :meth:`~improved_astar.smoothing.checkers.GridChecker.points_clearance_bound`)."""
+        return self.scale * self.grid_checker.points_clearance_bound(points)
 
     def segments_clearance(self, points: np.ndarray, blend: np.ndarray, index: np.ndarray,
                            limit: float) -> np.ndarray:

@@ -158,6 +158,12 @@ class GridChecker:
         d = segment_clearances(pairs, self.padded_occupancy(), bool(self.border_is_obstacle), lim)
         return d[0::2]
 
+    def points_clearance_bound(self, points: np.ndarray) -> float:
+        """The smallest exact distance (cells) of ``points`` to the obstacles: a segment
+        between two of them is no farther, so it bounds the search of
+        :meth:`segments_clearance` for the input's own clearance."""
+        return float(self.field.distance(np.asarray(points, float)).min())
+
     def project(self, points: np.ndarray, anchor: np.ndarray, targets: np.ndarray,
                 fixed: bool, sweeps: int) -> None:
         """The clearance constraint on the grid (the compiled loop's own projection, see

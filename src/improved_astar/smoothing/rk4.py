@@ -606,15 +606,20 @@ def clearance_targets(p0: np.ndarray, world: PathChecker, params: RK4Params,
     if c == 0 or measure is None:
         return None
     m = len(p0)
-    limit = math.inf if c is None else float(c)
+    # Only distances up to the target matter (a search radius, not the whole map). For the
+    # input's own clearance, its minimum: no segment is farther than its end points, so the
+    # smallest point distance bounds it.
+    limit = float(c) if c is not None else math.inf
+    bound = getattr(world, "points_clearance_bound", None)
+    if c is None and bound is not None:
+        limit = float(bound(p0))
     clear = np.asarray(measure(p0, np.zeros(m), np.arange(m - 1), limit), float)
     if input_ok is not None:
         clear = np.where(input_ok == 0, 0.0, clear)
-    if c is None:  # the input's own clearance
-        own = float(clear.min())
-        if not math.isfinite(own) or own <= 0:
+    if c is None:  # the input's own clearance: the smallest (exact, it is below the bound)
+        limit = float(clear.min())
+        if not math.isfinite(limit) or limit <= 0:
             return None
-        limit = own
     targets = np.minimum(clear, limit)
     return targets if np.any(targets > 0) else None
 
