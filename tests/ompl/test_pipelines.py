@@ -41,3 +41,29 @@ def test_a_single_state_passes_through_every_stage():
     assert not report.changed and all(s.states == 1 for s in report.stages)
     assert path_to_array(path).tolist() == point.tolist()
     assert report.rk4[0].passthrough
+
+
+def test_rk4_and_rk4_paper_stages():
+    # "rk4" keeps the input's clearance (the grid path's 0.5 cells), "rk4_paper" is the paper
+    # preset (no constraint): the same as RK4Smoother(si, "paper"), and closer to the walls.
+    import numpy as np
+
+    from improved_astar.ompl.rk4_stage import RK4Smoother
+    from tests.reference import shapely_segment_clearances
+
+    grid = maze()
+    si = make_space_information(grid, kind="r2")
+    pts = world_path(grid, "astar")
+    out = {}
+    for stage in ("rk4", "rk4_paper"):
+        path = array_to_path(si, pts)
+        report = simplify_path(path, si, [stage], grid=grid)
+        assert report.stages[0].changed and len(report.rk4) == 1
+        out[stage] = grid.to_map(path_to_array(path)[:, :2])
+    own = shapely_segment_clearances(grid.to_map(pts), grid).min()
+    assert shapely_segment_clearances(out["rk4"], grid).min() >= own - 1e-9
+    assert shapely_segment_clearances(out["rk4_paper"], grid).min() < own - 0.05
+    path = array_to_path(si, pts)
+    RK4Smoother(si, "paper", grid=grid).smooth(path)
+    np.testing.assert_allclose(grid.to_map(path_to_array(path)[:, :2]), out["rk4_paper"],
+                               atol=1e-12)
