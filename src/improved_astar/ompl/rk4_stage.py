@@ -109,6 +109,8 @@ class SpaceInformationChecker:
     target of ``c`` metres for the footprint becomes ``(c + R) / resolution`` cells for the
     point, ``R`` the footprint's circumscribed radius, capped by the input's own point
     distance there (so the input meets it); the repair then checks the footprint itself.
+    Without a grid (a polygon ``world`` alone) there is no projection, and the repair alone
+    keeps the clearance (pulling stretches back toward the input).
     """
 
     def __init__(self, si, *, grid: GridMap | None = None, world=None,
