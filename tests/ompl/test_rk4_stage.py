@@ -255,3 +255,30 @@ def test_rk4_stage_paper_preset_and_a_checker_without_clearance():
     path = array_to_path(si, world_path(grid))
     smoother.smooth(path)
     assert smoother.last_report.min_clearance == 0.0
+
+
+def test_rk4_stage_keeps_a_rectangle_footprints_clearance():
+    # SE2: the yaw follows the tangent, so the footprint turns; FCL's clearance along the
+    # result (every 5 mm) against the documented bound between samples (half a check step
+    # plus half the turn times the circumscribed radius). By default the input's own
+    # clearance (0.24 m here) is kept; the paper preset comes closer (0.18 m).
+    grid, world, robot, si = _maze_with_rectangle(0.8, 0.4)
+    pts = world_path(grid)
+    inp = path_to_array(array_to_path(si, pts))
+    own = _fcl_clearances(si, inp).min()
+    for params in ("default", "paper"):
+        path = array_to_path(si, pts)
+        smoother = RK4Smoother(si, params, grid=grid)
+        assert smoother.smooth(path)
+        out = path_to_array(path)
+        rep = smoother.last_report
+        assert rep.valid and path.check()
+        got = _fcl_clearances(si, out)
+        if params == "paper":
+            assert got.min() < own - 0.03 and rep.min_clearance == 0.0
+            continue
+        assert rep.min_clearance == pytest.approx(own, abs=0.01)
+        turn = np.abs(np.angle(np.exp(1j * np.diff(out[:, 2]))))
+        slack = (smoother.checker.check_step * grid.resolution / 2
+                 + robot.circumscribed_radius * turn / 2)
+        assert np.all(got >= own - slack), (got - own + slack).min()

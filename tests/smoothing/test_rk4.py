@@ -17,7 +17,7 @@ from improved_astar.maps.grid import GridMap
 from improved_astar.metrics import curvature_sign_changes
 from improved_astar.search.plan import plan
 from improved_astar.smoothing.checkers import GridChecker
-from improved_astar.smoothing.distance import path_is_free
+from improved_astar.smoothing.distance import path_is_free, segment_pairs_free
 from improved_astar.smoothing.rk4 import RK4Params, force_terms, resample_path, smooth_rk4
 from tests.reference import dense_free, shapely_segment_clearances
 
@@ -412,6 +412,11 @@ def test_clearance_bound_holds_on_random_maps(c):
         # where the input is closer than c, the result is not closer than the input there
         tight = e < (e.min() if c is None else c)
         assert np.all(got[tight] >= e[tight] - 1e-9)
+        # and the package's own exact check agrees (DistanceField geometry, segment by
+        # segment at its target; it counts a touch within 1e-9 as a collision)
+        for w in np.unique(wanted):
+            at = np.flatnonzero(wanted == w)
+            assert segment_pairs_free(out[at], out[at + 1], grid, margin=max(w - 3e-9, 0)).all()
 
 
 def test_clearance_is_kept_by_the_integration_not_by_rejection():
