@@ -11,7 +11,10 @@ built deterministically for each N. Every repeat runs, on copies of the same pat
   ``StateValidityChecker``, motions checked every quarter cell);
 * ``RK4Smoother``: ``RK4Smoother(si, grid=grid).smooth(path)`` on the same ``si``: the same
   validity checker, called from its continuous check every 0.05 cells (five times finer), with
-  repair; this is the baseline comparison (target: <= 2x smoothBSpline);
+  repair and the clearance constraint (the defaults); this is the baseline comparison
+  (target: <= 2x smoothBSpline);
+* ``RK4Smoother paper``: the same with the ``paper`` preset (no clearance constraint): what
+  the constraint costs;
 * ``smooth_rk4 (exact grid)``: the library function on the same points with the exact
   segment-vs-grid check instead of the validity checker.
 
@@ -114,10 +117,12 @@ def main(argv=None) -> int:
         assert res.found, "benchmark map must be connected"
         si = make_space_information(grid, kind="r2")
         pts = grid.to_world(res.path)
-        times = {"smoothBSpline": [], "RK4Smoother": [], "smooth_rk4 (exact grid)": []}
+        times = {"smoothBSpline": [], "RK4Smoother": [], "RK4Smoother paper": [],
+                 "smooth_rk4 (exact grid)": []}
         ratios = {k: [] for k in times}
         iters = []
         smoother = RK4Smoother(si, grid=grid)
+        paper = RK4Smoother(si, "paper", grid=grid)
         for rep in range(args.repeats):
             log(f"N={len(pts)} repeat {rep + 1}/{args.repeats}")
             path = array_to_path(si, pts)
@@ -131,18 +136,23 @@ def main(argv=None) -> int:
             t_rk = time.perf_counter() - t0
             assert smoother.last_report.valid and path.check()
             iters.append(smoother.last_report.iterations)
+            path = array_to_path(si, pts)
+            t0 = time.perf_counter()
+            paper.smooth(path)
+            t_paper = time.perf_counter() - t0
+            assert paper.last_report.valid
             t0 = time.perf_counter()
             _, report = smooth_rk4(res.path, grid)
             t_ex = time.perf_counter() - t0
             assert report.valid
             for k, t in (("smoothBSpline", t_bs), ("RK4Smoother", t_rk),
-                         ("smooth_rk4 (exact grid)", t_ex)):
+                         ("RK4Smoother paper", t_paper), ("smooth_rk4 (exact grid)", t_ex)):
                 times[k].append(t)
                 ratios[k].append(t / t_bs)
         rows.append((len(pts), grid.name, {k: median(v) for k, v in times.items()},
                      {k: median(v) for k, v in ratios.items()}, int(median(iters))))
 
-    names = ["smoothBSpline", "RK4Smoother", "smooth_rk4 (exact grid)"]
+    names = ["smoothBSpline", "RK4Smoother", "RK4Smoother paper", "smooth_rk4 (exact grid)"]
     print(f"{'waypoints':>9}  {'map':<18}  " + "  ".join(f"{k:>24}" for k in names)
           + f"  {'RK4 iters':>9}")
     for n, name, med, ratio, it in rows:
