@@ -226,7 +226,7 @@ def test_compiled_repulsion_matches_the_distance_field():
                               fix_endpoints=False, repulsion="nearest")
             out = np.empty_like(pts)
             worst = _rk4_force(pts, pts, out, checker.padded_occupancy(), border, 0.0, 0.0, 0.6,
-                               radius, 0.05, False, False)
+                               radius, np.full(len(pts), 0.05), False, False)
             d = ref["distance"]
             np.testing.assert_allclose(np.hypot(*out.T), np.hypot(*ref["repel"].T), rtol=1e-12)
             # Same nearest obstacle point (outside) / way out (inside), except that inside an
@@ -510,3 +510,22 @@ def test_bad_clearance_options(overrides, words):
     with pytest.raises(ParameterError, match="unknown RK4 preset 'fast'; presets: default, "
                                              "paper"):
         smooth_rk4(np.array([[1.5, 1.5], [2.5, 2.5], [4.5, 2.5]]), _empty(10), "fast")
+
+
+def test_below_its_target_a_point_is_left_to_the_projection():
+    # Eq. 9's floor is each point's clearance target (the smaller of its two segments'), so
+    # the RK4 stages do not run into a stiff wall inside the constraint: on grid paths the
+    # step stays at h = 1 (it fell to the 1/1000 floor before), and the result still keeps
+    # the clearance.
+    from improved_astar.smoothing.rk4 import repulsion_floors
+
+    prm = RK4Params()
+    np.testing.assert_allclose(repulsion_floors(np.array([0.5, 0.2, 0.01]), 4, prm),
+                               [0.5, 0.2, 0.05, 0.05])
+    np.testing.assert_allclose(repulsion_floors(None, 3, prm), [0.05] * 3)
+    for grid, path in _random_problems(7, 4)[:2]:  # basic and improved A*
+        out, rep = smooth_rk4(path, grid)
+        assert rep.min_step == 1.0 and rep.converged
+        assert shapely_segment_clearances(out, grid).min() >= 0.5 - 1e-9
+        _, paper = smooth_rk4(path, grid, "paper")
+        assert paper.min_step < 0.5  # without the constraint the wall is felt

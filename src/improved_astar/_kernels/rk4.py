@@ -154,11 +154,12 @@ def _rk4_sum(padded, px, py, radius, dmin):
 
 
 @njit(cache=True)
-def _rk4_force(p, p0, out, padded, border, alpha, beta, gamma, radius, dmin, fixed, summed):
+def _rk4_force(p, p0, out, padded, border, alpha, beta, gamma, radius, floors, fixed, summed):
     # Eq. 7-9 at p into ``out``; returns the largest stiffness bound over the points
     # (alpha + 4 beta, plus gamma |d/dd eq. 9| where the repulsion acts; end points included).
     # ``summed``: eq. 9 summed over the obstacle squares within r, else from the nearest
-    # obstacle point; inside an obstacle both push out along the way out.
+    # obstacle point; inside an obstacle both push out along the way out. ``floors`` (M,):
+    # each point's floor of d (none of eq. 9 where it reaches r).
     m = p.shape[0]
     spring = alpha + 4.0 * beta
     worst = spring
@@ -168,7 +169,8 @@ def _rk4_force(p, p0, out, padded, border, alpha, beta, gamma, radius, dmin, fix
         if 0 < i < m - 1:
             fx += beta * (p[i - 1, 0] + p[i + 1, 0] - 2.0 * p[i, 0])
             fy += beta * (p[i - 1, 1] + p[i + 1, 1] - 2.0 * p[i, 1])
-        if gamma != 0.0:
+        if gamma != 0.0 and floors[i] < radius:
+            dmin = floors[i]
             d, ux, uy = _rk4_near(padded, border, p[i, 0], p[i, 1], radius)
             if summed and d > 0.0 and d < radius:
                 vx, vy, slope = _rk4_sum(padded, p[i, 0], p[i, 1], radius, dmin)
@@ -424,7 +426,7 @@ def _rk4_stage(p, k, c, q):
 
 
 @njit(cache=True)
-def rk4_integrate_grid(p0, padded, border, alpha, beta, gamma, radius, min_distance, step,
+def rk4_integrate_grid(p0, padded, border, alpha, beta, gamma, radius, floors, step,
                        max_iterations, threshold, fixed, stable, limit, floor, summed,
                        targets, sweeps):
     """RK4 iterations of the smoother on a grid (radius <= 1). Returns ``(p, iterations,
@@ -451,19 +453,19 @@ def rk4_integrate_grid(p0, padded, border, alpha, beta, gamma, radius, min_dista
         if targets[i] > 0.0:
             constrained = True
     for it in range(max_iterations):
-        s1 = _rk4_force(p, p0, k1, padded, border, alpha, beta, gamma, radius, min_distance,
+        s1 = _rk4_force(p, p0, k1, padded, border, alpha, beta, gamma, radius, floors,
                         fixed, summed)
         h = min(max(stable / s1, floor), step) if s1 > 0.0 else step
         for _attempt in range(8):
             _rk4_stage(p, k1, 0.5 * h, q)
             s2 = _rk4_force(q, p0, k2, padded, border, alpha, beta, gamma, radius,
-                            min_distance, fixed, summed)
+                            floors, fixed, summed)
             _rk4_stage(p, k2, 0.5 * h, q)
             s3 = _rk4_force(q, p0, k3, padded, border, alpha, beta, gamma, radius,
-                            min_distance, fixed, summed)
+                            floors, fixed, summed)
             _rk4_stage(p, k3, h, q)
             s4 = _rk4_force(q, p0, k4, padded, border, alpha, beta, gamma, radius,
-                            min_distance, fixed, summed)
+                            floors, fixed, summed)
             worst = max(s2, s3, s4)
             if h * worst <= limit or h <= floor:
                 break

@@ -436,19 +436,24 @@ def force_terms(
     return {"attract": attract, "smooth": smooth, "repel": repel, "total": total, "distance": d}
 
 
-def _forces(p: np.ndarray, p0: np.ndarray, world: PathChecker, prm: RK4Params):
+def _forces(p: np.ndarray, p0: np.ndarray, world: PathChecker, prm: RK4Params,
+            floors: np.ndarray | None = None):
     """Eq. 7, 8 and 9 at the points ``p`` ``(N, 2)`` of input points ``p0``: attraction,
     springs (zero at the end points, which have one neighbour) and repulsion, each ``(N, 2)``;
     the obstacle distance used ``(N,)`` (inf beyond ``radius``); and each point's stiffness
     bound ``(N,)``, springs ``alpha + 4 beta`` plus ``gamma |d/dd eq. 9|`` where the
-    repulsion acts (what the step control of the integration needs)."""
+    repulsion acts (what the step control of the integration needs). ``floors`` ``(N,)``:
+    each point's floor of ``d`` (default ``min_distance``; no repulsion where it reaches
+    ``radius``), see :func:`repulsion_floors`."""
     attract = prm.alpha * (p0 - p)
     smooth = np.zeros_like(p)
     smooth[1:-1] = prm.beta * (p[:-2] + p[2:] - 2.0 * p[1:-1])
     d, direction = world.repulsion(p, prm.radius)
     repel = np.zeros_like(p)
     stiffness = np.full(len(p), prm.alpha + 4.0 * prm.beta)
-    near = np.flatnonzero(d < prm.radius)
+    if floors is None:
+        floors = np.full(len(p), prm.min_distance)
+    near = np.flatnonzero((d < prm.radius) & (floors < prm.radius))
     if prm.gamma != 0 and len(near):
         terms = getattr(world, "repulsion_terms", None) if prm.repulsion is Repulsion.SUM \
             else None
@@ -458,12 +463,12 @@ def _forces(p: np.ndarray, p0: np.ndarray, world: PathChecker, prm: RK4Params):
             if len(out):
                 dk, uk = terms(p[out], prm.radius)
                 used = np.isfinite(dk)
-                de = np.maximum(np.where(used, dk, prm.radius), prm.min_distance)
+                de = np.maximum(np.where(used, dk, prm.radius), floors[out, None])
                 mag = np.where(used, _repel_magnitude(de, prm.radius), 0.0)
                 slope = np.where(used, np.abs(_repel_slope(de, prm.radius)), 0.0)
                 repel[out] = prm.gamma * np.einsum("nk,nkj->nj", mag, uk)
                 stiffness[out] += prm.gamma * slope.sum(axis=1)
-        de = np.maximum(d[near], prm.min_distance)
+        de = np.maximum(d[near], floors[near])
         repel[near] = (prm.gamma * _repel_magnitude(de, prm.radius))[:, None] * direction[near]
         stiffness[near] += prm.gamma * np.abs(_repel_slope(de, prm.radius))
     return attract, smooth, repel, d, stiffness
@@ -624,6 +629,21 @@ def clearance_targets(p0: np.ndarray, world: PathChecker, params: RK4Params,
     return targets if np.any(targets > 0) else None
 
 
+def repulsion_floors(targets: np.ndarray | None, m: int, params: RK4Params) -> np.ndarray:
+    """Each point's floor of ``d`` in eq. 9 ``(m,)``: ``min_distance``, and under the
+    clearance constraint the smaller target of the point's two segments (path units). Below
+    its target a point is the projection's business: eq. 9 there would only be a stiff wall
+    inside the constraint that the RK4 stages run into, collapsing the step (to the 1/1000
+    floor on grid paths) without moving the result. With ``r`` at or below the target
+    (the default ``r = 0.5`` and a grid path's 0.5) the repulsion is then off there."""
+    floors = np.full(m, float(params.min_distance))
+    if targets is not None:
+        vertex = np.minimum(np.concatenate([[targets[0]], targets]),
+                            np.concatenate([targets, [targets[-1]]]))
+        floors = np.maximum(floors, vertex)
+    return floors
+
+
 def smooth_resampled(p0: np.ndarray, world: PathChecker, params: RK4Params,
                      invalid_input: InvalidInput, report: RK4Report) -> np.ndarray:
     """The smoother after resampling: input check, RK4 iterations and repair on ``p0``
@@ -678,7 +698,8 @@ def _integrate_compiled(p0, grid: GridChecker, params: RK4Params, report,
     p, iterations, change, min_step, changes, steps, diverged = rk4_integrate_grid(
         np.ascontiguousarray(p0, float), grid.padded_occupancy(), bool(grid.border_is_obstacle),
         float(params.alpha), float(params.beta), float(params.gamma), float(params.radius),
-        float(params.min_distance), step, int(params.max_iterations), float(params.threshold),
+        repulsion_floors(targets, len(p0), params), step, int(params.max_iterations),
+        float(params.threshold),
         bool(params.fix_endpoints), _RK4_STABLE, _RK4_LIMIT, step * _MIN_STEP_FRACTION,
         params.repulsion is Repulsion.SUM, tg, PROJECTION_SWEEPS)
     if diverged:
@@ -702,9 +723,11 @@ def integrate_reference(p0: np.ndarray, world: PathChecker, params: RK4Params,
     step, max_iterations, threshold = params.step, params.max_iterations, params.threshold
     project = getattr(world, "project", None) if targets is not None else None
 
+    floors = repulsion_floors(targets, len(p0), params)
+
     def force(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Eq. 7-9 summed (zero at fixed end points) and each point's stiffness bound."""
-        attract, smooth, repel, _, stiff = _forces(p, p0, world, params)
+        attract, smooth, repel, _, stiff = _forces(p, p0, world, params, floors)
         f = attract + smooth + repel
         if params.fix_endpoints:
             f[[0, -1]] = 0.0
