@@ -18,7 +18,7 @@ wall that stops the springs close to the obstacle, not a force that holds the pa
 cell away: measured on 100 random 20 x 20 maps (seeds 1-50 at 20 % and 30 %, corner to
 corner, basic and improved A*), eq. 6-9 alone shorten grid paths by 6.6 % and lower their
 minimum clearance from 0.50 to 0.36 cells on average (the ``paper`` preset; issue 15
-measured the same); with the constraint (the default) they are 3.2 % shorter and keep 0.50
+measured the same); with the constraint (the default) they are 3.1 % shorter and keep 0.50
 cells on every path. Keeping the clearance is the constraint's job, and the repulsion's
 ``r`` is chosen for the springs: with ``r > 0.5`` it acts on grid paths
 already (they run half a cell from the walls they follow) and pushes them off the walls,
@@ -35,8 +35,13 @@ each segment closer than its target is pushed out along the normal from its near
 point, and a segment that pushes cannot settle (two constraints meeting exactly, e.g. a gap
 exactly ``2 c`` wide) has its step there shortened (its end points pulled toward the points
 before the step, which met the constraint): see
-:func:`improved_astar._kernels.rk4.project_clearance`. On a grid this is exact (distances to
-the squares, map border included; "at least" to 1e-9 cells of float round-off); through
+:func:`improved_astar._kernels.rk4.project_clearance`. Below its target a point is the
+projection's business, so there eq. 9 is held at its value at the target
+(:func:`repulsion_floors`): otherwise the RK4 stages, which are not projected, run into a
+stiff wall inside the constraint and collapse the step (to its 1/1000 floor on grid paths:
+20 ms a 20 x 20 path instead of 2.8 ms, for paths 3.2 % shorter instead of 3.1 %). On a grid
+this is exact (distances to the squares, map border included; "at least" to 1e-9 cells of
+float round-off); through
 another checker it needs ``segments_clearance`` and ``project``
 (:class:`~improved_astar.smoothing.checkers.PathChecker`).
 
@@ -117,7 +122,7 @@ Speed: when the checker's ``repulsion_grid`` is a grid (a :class:`GridMap`, or t
 stage with a grid) and ``radius <= 1``, the iterations run as one compiled loop
 (:mod:`improved_astar._kernels.rk4`); every other checker gets the numpy
 :func:`integrate_reference`, which the tests hold the compiled loop to (same trajectory to
-~1e-9). The constraint costs time: on the 100 maps above 20 ms a path against 3.6 ms
+~1e-9). The constraint costs time: on the 100 maps above 2.8 ms a path against 1.4 ms
 without it (the ``paper`` preset; the projection runs after every step).
 """
 
