@@ -23,7 +23,7 @@ cells on every path. Keeping the clearance is the constraint's job, and the repu
 ``r`` is chosen for the springs: with ``r > 0.5`` it acts on grid paths
 already (they run half a cell from the walls they follow) and pushes them off the walls,
 which costs the length the springs gained (``r = 0.75``, summed, on 20 of these maps: 2.0 %
-shorter instead of 3.0 %, mean clearance +0.03 cells).
+shorter instead of 3.1 %, mean clearance +0.03 cells).
 
 The clearance constraint (``min_clearance = c``, :func:`smooth_rk4`): segment ``i`` of the
 result is at least ``min(c, e_i)`` from the obstacles, ``e_i`` the clearance of segment ``i``
@@ -63,8 +63,9 @@ The choices the paper leaves open, each a parameter of :func:`smooth_rk4`:
     Half the narrowest gap between two obstacle squares that do not touch (one cell). With
     the nearest obstacle (below) the repulsion's direction flips on the centre line of a
     corridor; with ``r <= 0.5`` the force is already zero there and points settle, with a
-    larger ``r`` they chatter from wall to wall (``r = 0.6``: grid paths only 0.9 % shorter
-    on 20 of the maps above, and with ``r = 1`` they got longer and never converged). Grid
+    larger ``r`` they chatter from wall to wall (with ``r = 1`` and no constraint paths got
+    longer and never converged; ``r = 0.6`` with the constraint: 2.8 % shorter instead of
+    3.1 % on 20 of the maps above, mean clearance +0.01 cells). Grid
     paths run through cell centres, half a cell from the walls they follow, so they start
     with no repulsion; it acts where the springs pull the path toward an obstacle, which is
     the role the paper gives it (keep the path out). ``repulsion="sum"`` allows a larger
