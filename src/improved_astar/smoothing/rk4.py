@@ -1,5 +1,5 @@
-"""RK4 force-field path smoothing (paper section 3.2, eq. 6-9), as a function and as an OMPL
-path-simplifier stage, plus pipelines that mix it with OMPL's own simplifier stages.
+"""RK4 force-field path smoothing (paper section 3.2, eq. 6-9), with a clearance constraint.
+The OMPL path-simplifier stage built on it is :mod:`improved_astar.ompl.rk4_stage`.
 
 The model: every path point is a unit mass whose velocity is the resultant force
 (``dP/dt = F(P)``), integrated with classical RK4 (eq. 6),
@@ -7,7 +7,47 @@ The model: every path point is a unit mass whose velocity is the resultant force
 * ``F_attract = alpha * (P_original - P)`` (eq. 7), pulls each point back to its input place;
 * ``F_smooth  = beta * (P_prev + P_next - 2 P)`` (eq. 8), a discrete spring / Laplacian;
 * ``F_repel   = gamma * (1/d - 1/r) * d_vec / d**2`` for ``d < r``, else 0 (eq. 9), with ``d``
-  the distance to the nearest obstacle and ``d_vec`` the unit vector away from it.
+  the distance to the obstacle and ``d_vec`` the unit vector away from it.
+
+How the repulsion scales: ``d`` and ``r`` are in the path's units (cells on a grid, so the
+force does not depend on the map's resolution in metres). Eq. 9 is zero at ``d = r`` and
+grows like ``gamma / d**3`` close to an obstacle (``(1/d - 1/r) / d**2``): at ``r = 0.5``,
+``gamma = 0.6`` gives 0 at 0.5 cells, 1.9 at 0.4, 8.9 at 0.3, 480 at 0.1 (cells per unit
+time), against springs of ``beta = 0.3`` times a kink of a fraction of a cell. So it is a
+wall that stops the springs close to the obstacle, not a force that holds the path half a
+cell away: measured on 100 random 20 x 20 maps (seeds 1-50 at 20 % and 30 %, corner to
+corner, basic and improved A*), eq. 6-9 alone shorten grid paths by 6.6 % and lower their
+minimum clearance from 0.50 to 0.36 cells on average (the ``paper`` preset; issue 15
+measured the same); with the constraint (the default) they are 3.1 % shorter and keep 0.50
+cells on every path. Keeping the clearance is the constraint's job, and the repulsion's
+``r`` is chosen for the springs: with ``r > 0.5`` it acts on grid paths
+already (they run half a cell from the walls they follow) and pushes them off the walls,
+which costs the length the springs gained (``r = 0.75``, summed, on 20 of these maps: 2.0 %
+shorter instead of 3.1 %, mean clearance +0.03 cells).
+
+The clearance constraint (``min_clearance = c``, :func:`smooth_rk4`): segment ``i`` of the
+result is at least ``min(c, e_i)`` from the obstacles, ``e_i`` the clearance of segment ``i``
+of the (resampled) input, as a continuous segment: never closer than ``c`` except where the
+input already is, and there never closer than the input. Default ``c``: the input's own
+clearance (its minimum), so a grid path keeps 0.5 cells; ``0`` switches it off (the paper's
+behaviour, a shorter and tighter path). It is part of the integration: after every RK4 step
+each segment closer than its target is pushed out along the normal from its nearest obstacle
+point, and a segment that pushes cannot settle (two constraints meeting exactly, e.g. a gap
+exactly ``2 c`` wide) has its step there shortened (its end points pulled toward the points
+before the step, which met the constraint): see
+:func:`improved_astar._kernels.rk4.project_clearance`. Below its target a point is the
+projection's business, so there eq. 9 is held at its value at the target
+(:func:`repulsion_floors`): otherwise the RK4 stages, which are not projected, run into a
+stiff wall inside the constraint and collapse the step (to its 1/1000 floor on grid paths:
+20 ms a 20 x 20 path instead of 2.8 ms, for paths 3.2 % shorter instead of 3.1 %). On a grid
+this is exact (distances to the squares, map border included; "at least" to 1e-9 cells of
+float round-off); through
+another checker it needs ``segments_clearance`` and ``project``
+(:class:`~improved_astar.smoothing.checkers.PathChecker`).
+
+Presets (:data:`PRESETS`): ``default`` is :class:`RK4Params` as declared (the constraint on,
+``min_clearance=None``); ``paper`` is eq. 6-9 as the paper writes them and the reproduction
+runs them (``min_clearance=0``). Both share the paper's gains and the choices below.
 
 The choices the paper leaves open, each a parameter of :func:`smooth_rk4`:
 
@@ -20,13 +60,16 @@ The choices the paper leaves open, each a parameter of :func:`smooth_rk4`:
     springs pull chords through obstacles. Splitting only adds points on the input, so the
     resampled input is exactly as valid as the input: it is the fallback of the repair.
 ``radius = 0.5`` (cells), the detection radius ``r``
-    Half the narrowest gap between two obstacle squares that do not touch (one cell). The
-    repulsion comes from the *nearest* obstacle, so on the centre line of a corridor its
-    direction flips; with ``r <= 0.5`` the force is already zero there and points settle,
-    with a larger ``r`` they chatter from wall to wall (seen with ``r = 1``: paths got longer
-    and never converged). Grid paths run through cell centres, half a cell from the walls
-    they follow, so they start with no repulsion; it acts where the springs pull the path
-    toward an obstacle, which is the role the paper gives it (keep the path out).
+    Half the narrowest gap between two obstacle squares that do not touch (one cell). With
+    the nearest obstacle (below) the repulsion's direction flips on the centre line of a
+    corridor; with ``r <= 0.5`` the force is already zero there and points settle, with a
+    larger ``r`` they chatter from wall to wall (with ``r = 1`` and no constraint paths got
+    longer and never converged; ``r = 0.6`` with the constraint: 2.8 % shorter instead of
+    3.1 % on 20 of the maps above, mean clearance +0.01 cells). Grid
+    paths run through cell centres, half a cell from the walls they follow, so they start
+    with no repulsion; it acts where the springs pull the path toward an obstacle, which is
+    the role the paper gives it (keep the path out). ``repulsion="sum"`` allows a larger
+    ``r`` (see below).
 ``step = 1.0``, the RK4 step ``h``
     The largest round step inside RK4's stability interval (about ``-2.78 < h*lambda < 0``)
     for the paper's spring terms: their stiffest mode is ``alpha + 4 beta = 1.3``. With
@@ -39,7 +82,8 @@ The choices the paper leaves open, each a parameter of :func:`smooth_rk4`:
     oscillate and blow up. (Near obstacles ``h`` is typically 0.1-0.2, so 100 iterations may
     end before ``threshold`` is met: ``report.converged`` says so.)
 ``threshold = 0.01`` and what "change" measures
-    ``change`` = the largest displacement of any point in one iteration, in cells, scaled by
+    ``change`` = the largest displacement of any point in one iteration (after the
+    constraint's projection: a step it undoes is no change), in cells, scaled by
     ``step / h_used`` when the step was reduced (i.e. ``step`` times the largest point
     velocity), so a smaller step cannot fake convergence. Iteration stops when
     ``change < threshold`` or after ``max_iterations = 100``.
@@ -51,27 +95,36 @@ The choices the paper leaves open, each a parameter of :func:`smooth_rk4`:
     finite for a point that an RK4 stage carries into an obstacle (its direction then comes
     from the signed distance, pointing out of the obstacle). The step never drops below
     ``step / 1000`` (bounded work); a point that close is left to the repair.
-Sum over obstacles in eq. 9
-    On a grid the blocked squares form one obstacle set and ``d``, ``d_vec`` are its exact
-    distance and direction (:mod:`improved_astar.distance`). Summing over cells instead would
-    count one straight wall several times, more at finer resolution. In a polygon world
-    (:class:`SpaceInformationChecker` with ``world=``) it is the nearest polygon, from exact
-    2-D distances (shapely; python-fcl's GJK distances are unreliable, see
-    :mod:`improved_astar.ompl.collision`).
+The sum over obstacles in eq. 9 (``repulsion``)
+    ``"nearest"`` (default): on a grid the blocked squares form one obstacle set and ``d``,
+    ``d_vec`` are its exact distance and direction (:mod:`improved_astar.smoothing.distance`).
+    ``"sum"``: eq. 9 summed over every blocked cell's square closer than ``r`` (the compiled
+    loop for ``r <= 1``): the two walls of a corridor cancel on its centre line, so larger
+    radii settle, but one straight wall counts once or twice depending on where the point is
+    along it (twice where the foot of the perpendicular is near a cell boundary). At
+    ``r = 0.5`` the two gave nearly the same paths on the 100 maps above (no point more than
+    0.007 cells apart). In a polygon world
+    (:class:`~improved_astar.ompl.rk4_stage.SpaceInformationChecker` with ``world=``) it is
+    the nearest polygon, from exact 2-D distances (shapely; python-fcl's GJK distances are
+    unreliable, see :mod:`improved_astar.ompl.collision`).
 
 The guarantee (after the iterations): the paper corrects points inside obstacles by linear
 interpolation between their valid neighbours; this is done first. Then every segment is
 checked as a continuous curve (exactly on a grid, through the validity checker at a fine
-resolution otherwise). On each stretch that is still invalid the points are pulled back
-toward the (resampled) input, ``P = P_in + lam * (P_smoothed - P_in)`` with ``lam`` halved
-round by round (and tapered over a few neighbours to avoid kinks) until valid; ``lam = 0`` is
-the input itself, so the result is never less valid than the input. End points are kept.
+resolution otherwise), and against its clearance target. On each stretch that still fails
+the points are pulled back toward the (resampled) input,
+``P = P_in + lam * (P_smoothed - P_in)`` with ``lam`` halved round by round (and tapered
+over a few neighbours to avoid kinks) until it passes; ``lam = 0`` is the input itself, so
+the result is never less valid than the input. End points are kept. With the constraint in
+the integration the clearance part of this is a safety net (``report.clearance_repairs``:
+0 on the 100 maps above).
 
 Speed: when the checker's ``repulsion_grid`` is a grid (a :class:`GridMap`, or the OMPL
-stage with a grid) and ``radius < 1``, the iterations run as one compiled loop
+stage with a grid) and ``radius <= 1``, the iterations run as one compiled loop
 (:mod:`improved_astar._kernels.rk4`); every other checker gets the numpy
 :func:`integrate_reference`, which the tests hold the compiled loop to (same trajectory to
-~1e-9).
+~1e-9). The constraint costs time: on the 100 maps above 2.8 ms a path against 1.4 ms
+without it (the ``paper`` preset; the projection runs after every step).
 """
 
 from __future__ import annotations
@@ -93,10 +146,15 @@ __all__ = [
     "MAX_ITERATIONS",
     "MAX_PATH_POINTS",
     "PARAMETER_RANGES",
+    "PRESETS",
+    "PROJECTION_SWEEPS",
     "InvalidInput",
     "RK4Params",
+    "Repulsion",
+    "as_params",
     "RK4Report",
     "force_terms",
+    "clearance_targets",
     "integrate_reference",
     "resample_path",
     "smooth_resampled",
@@ -113,6 +171,9 @@ _MIN_STEP_FRACTION = 1e-3
 _LAM_FLOOR = 1.0 / 32.0
 # Repair rounds before giving up on blending and reverting every unresolved stretch.
 _MAX_REPAIR_ROUNDS = 40
+# A segment meets its clearance target when within this of it (the exact distances of the
+# input that set the targets are computed the same way, so the input always passes).
+_CLEARANCE_EPS = 1e-9
 
 #: The most iterations one call may run (a thousand times the paper's 100; each costs time
 #: in proportion to the points).
@@ -132,7 +193,29 @@ PARAMETER_RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "threshold": (0.0, 1e3, True, True),
     "spacing": (0.0, math.inf, False, True),
     "min_distance": (1e-6, 1e3, True, False),
+    "min_clearance": (0.0, 1e3, True, True),
 }
+#: Passes of pushes of the projection after each RK4 step (a push away from one obstacle can
+#: bring a segment closer to another); what they leave is pulled toward the input (see
+#: :func:`improved_astar._kernels.rk4.project_clearance`).
+#: Inside the iterations the projection counts a segment as meeting its target within
+#: ``STEP_SLACK`` (cells) of it: where two constraints meet exactly (a gap exactly as wide as
+#: the target) pushes converge only geometrically, and a step short by less is not worth
+#: undoing. After the last step one exact projection (``FINAL_SLACK``; the repair's check
+#: accepts 1e-9) settles those with pulls toward the input.
+STEP_SLACK = 1e-10
+FINAL_SLACK = 1e-10
+PROJECTION_SWEEPS = 64
+
+
+class Repulsion(Option):
+    """How eq. 9 meets the obstacles: ``sum`` over every obstacle (on a grid: every blocked
+    cell's square) closer than ``r``, the sum sign of eq. 9 (forces from the two walls of a
+    corridor cancel on its centre line), or only the ``nearest`` obstacle point (the union
+    of the squares as one obstacle; its direction flips on a corridor's centre line)."""
+
+    SUM = "sum"
+    NEAREST = "nearest"
 
 
 # -- the parameters ------------------------------------------------------------------------
@@ -161,6 +244,18 @@ class RK4Params:
         Keep start and goal in place.
     min_distance : float
         Floor of ``d`` in eq. 9 (in [1e-6, ``radius``)).
+    repulsion : Repulsion or str
+        ``"sum"`` (eq. 9 summed over the obstacles within ``radius``) or ``"nearest"`` (the
+        nearest obstacle point only), see :class:`Repulsion`.
+    min_clearance : float or None
+        The clearance constraint (in [0, 1e3], path units; see :func:`smooth_rk4`): no
+        segment of the result comes closer than this to an obstacle, except where the
+        input itself is closer, and there it is not closer than the input. ``None``
+        (default): the input's own clearance (its minimum over the whole path); ``0``: no
+        constraint.
+
+    :data:`PRESETS` holds ``"default"`` (these values) and ``"paper"`` (eq. 6-9 as the
+    reproduction runs them); ``RK4Params.preset("paper")``.
 
     The ranges are :data:`PARAMETER_RANGES`; a value outside raises
     :class:`~improved_astar.errors.ParameterError` naming the parameter and its range.
@@ -181,10 +276,15 @@ class RK4Params:
     spacing: float = 1.0
     fix_endpoints: bool = True
     min_distance: float = 0.05
+    repulsion: Repulsion = Repulsion.NEAREST
+    min_clearance: float | None = None
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "repulsion", choice(Repulsion, self.repulsion, "repulsion"))
         for name, (low, high, low_in, high_in) in PARAMETER_RANGES.items():
             v = getattr(self, name)
+            if name == "min_clearance" and v is None:
+                continue
             inside = _is_number(v) and not math.isnan(v) and (
                 (low <= v if low_in else low < v) and (v <= high if high_in else v < high))
             if not inside:
@@ -217,9 +317,42 @@ class RK4Params:
                                  f"{sorted(f.name for f in dataclasses.fields(self))}")
         return dataclasses.replace(self, **changes)
 
+    @classmethod
+    def preset(cls, name: str) -> RK4Params:
+        """The preset called ``name`` (:data:`PRESETS`); an unknown name raises
+        :class:`~improved_astar.errors.ParameterError` listing them."""
+        try:
+            return PRESETS[name]
+        except (KeyError, TypeError):
+            raise ParameterError(f"unknown RK4 preset {name!r}; presets: "
+                                 f"{', '.join(PRESETS)}") from None
+
+
+def as_params(params: RK4Params | str | None) -> RK4Params:
+    """``params`` as :class:`RK4Params`: itself, a preset by name, or the defaults."""
+    if params is None:
+        return RK4Params()
+    if isinstance(params, str):
+        return RK4Params.preset(params)
+    if not isinstance(params, RK4Params):
+        raise ParameterError(f"params must be RK4Params or a preset name "
+                             f"({', '.join(PRESETS)}), got {type(params).__name__}")
+    return params
+
 
 def _is_number(v) -> bool:
     return isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool)
+
+
+#: Named parameter sets. ``default``: :class:`RK4Params` as declared (the clearance-aware
+#: smoother). ``paper``: eq. 6-9 literally as the reproduction runs them: the paper's gains,
+#: iterations and threshold, the repulsion from the nearest obstacle with ``r = 0.5`` (a grid
+#: path, half a cell from the walls it follows, starts outside it), no clearance constraint
+#: (only the paper's correction of points inside obstacles, and our continuous repair).
+PRESETS: dict[str, RK4Params] = {
+    "default": RK4Params(),
+    "paper": RK4Params(radius=0.5, repulsion=Repulsion.NEAREST, min_clearance=0.0),
+}
 
 
 class InvalidInput(Option):
@@ -246,7 +379,10 @@ class RK4Report:
     check; ``input_valid``: the input passed it (``None``: not fully checked, which
     ``invalid_input="smooth"`` does only where needed); ``min_step``: the smallest RK4 step used;
     ``passthrough``: why the input was returned unchanged, or ``None``; ``blend``: each
-    output point's final ``lam`` (1 = as smoothed, 0 = on the input).
+    output point's final ``lam`` (1 = as smoothed, 0 = on the input); ``min_clearance``:
+    the smallest clearance target of the constraint (0: none), in the checker's clearance
+    units; ``clearance_repairs``: segments the integration left short of their target, which
+    the repair pulled back toward the input.
     """
 
     iterations: int = 0
@@ -262,6 +398,8 @@ class RK4Report:
     min_step: float = math.nan
     passthrough: str | None = None
     input_valid: bool | None = True
+    min_clearance: float = 0.0
+    clearance_repairs: int = 0
     time_s: float = 0.0
     change_history: list[float] = field(default_factory=list, repr=False)
     step_history: list[float] = field(default_factory=list, repr=False)
@@ -294,7 +432,7 @@ def force_terms(
     ``total`` are zero), and ``"distance"`` (N,), the obstacle distance used (``inf`` beyond
     ``radius``).
     """
-    prm = (params or RK4Params()).replace(**overrides)
+    prm = as_params(params).replace(**overrides)
     world = GridChecker(checker) if isinstance(checker, GridMap) else checker
     attract, smooth, repel, d, _ = _forces(np.asarray(path, float), np.asarray(original, float),
                                            world, prm)
@@ -304,21 +442,39 @@ def force_terms(
     return {"attract": attract, "smooth": smooth, "repel": repel, "total": total, "distance": d}
 
 
-def _forces(p: np.ndarray, p0: np.ndarray, world: PathChecker, prm: RK4Params):
+def _forces(p: np.ndarray, p0: np.ndarray, world: PathChecker, prm: RK4Params,
+            floors: np.ndarray | None = None):
     """Eq. 7, 8 and 9 at the points ``p`` ``(N, 2)`` of input points ``p0``: attraction,
     springs (zero at the end points, which have one neighbour) and repulsion, each ``(N, 2)``;
     the obstacle distance used ``(N,)`` (inf beyond ``radius``); and each point's stiffness
     bound ``(N,)``, springs ``alpha + 4 beta`` plus ``gamma |d/dd eq. 9|`` where the
-    repulsion acts (what the step control of the integration needs)."""
+    repulsion acts (what the step control of the integration needs). ``floors`` ``(N,)``:
+    each point's floor of ``d`` (default ``min_distance``; no repulsion where it reaches
+    ``radius``), see :func:`repulsion_floors`."""
     attract = prm.alpha * (p0 - p)
     smooth = np.zeros_like(p)
     smooth[1:-1] = prm.beta * (p[:-2] + p[2:] - 2.0 * p[1:-1])
     d, direction = world.repulsion(p, prm.radius)
     repel = np.zeros_like(p)
     stiffness = np.full(len(p), prm.alpha + 4.0 * prm.beta)
-    near = np.flatnonzero(d < prm.radius)
+    if floors is None:
+        floors = np.full(len(p), prm.min_distance)
+    near = np.flatnonzero((d < prm.radius) & (floors < prm.radius))
     if prm.gamma != 0 and len(near):
-        de = np.maximum(d[near], prm.min_distance)
+        terms = getattr(world, "repulsion_terms", None) if prm.repulsion is Repulsion.SUM \
+            else None
+        if terms is not None:  # outside the obstacles: the sum over them (inside: the way out)
+            out = near[d[near] > 0]
+            near = near[d[near] == 0]
+            if len(out):
+                dk, uk = terms(p[out], prm.radius)
+                used = np.isfinite(dk)
+                de = np.maximum(np.where(used, dk, prm.radius), floors[out, None])
+                mag = np.where(used, _repel_magnitude(de, prm.radius), 0.0)
+                slope = np.where(used, np.abs(_repel_slope(de, prm.radius)), 0.0)
+                repel[out] = prm.gamma * np.einsum("nk,nkj->nj", mag, uk)
+                stiffness[out] += prm.gamma * slope.sum(axis=1)
+        de = np.maximum(d[near], floors[near])
         repel[near] = (prm.gamma * _repel_magnitude(de, prm.radius))[:, None] * direction[near]
         stiffness[near] += prm.gamma * np.abs(_repel_slope(de, prm.radius))
     return attract, smooth, repel, d, stiffness
@@ -360,13 +516,14 @@ def resample_path(path: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndar
 def smooth_rk4(
     path: np.ndarray,
     grid_or_checker: GridMap | PathChecker,
-    params: RK4Params | None = None,
+    params: RK4Params | str | None = None,
     *,
     margin: float = 0.0,
     invalid_input: InvalidInput | str = InvalidInput.RAISE,
     **overrides,
 ) -> tuple[np.ndarray, RK4Report]:
-    """Smooth a path with the RK4 force field of the paper (eq. 6-9), keeping it valid.
+    """Smooth a path with the RK4 force field of the paper (eq. 6-9), keeping it valid and
+    at least as clear of the obstacles as asked.
 
     Parameters
     ----------
@@ -381,11 +538,13 @@ def smooth_rk4(
         :class:`~improved_astar.smoothing.checkers.PathChecker` (the OMPL stage's checker for
         footprints, :class:`improved_astar.ompl.rk4_stage.SpaceInformationChecker`).
     params
-        :class:`RK4Params` (default: the paper's gains and the documented choices).
+        :class:`RK4Params` or a preset name (``"default"``, ``"paper"``; default: the
+        defaults).
     **overrides
-        Fields of :class:`RK4Params` to change, e.g. ``gamma=0.0``.
+        Fields of :class:`RK4Params` to change, e.g. ``gamma=0.0`` or ``min_clearance=0.8``.
     margin
-        Clearance (cells, >= 0) a valid path keeps, for a grid; a checker has its own.
+        Clearance (cells, >= 0) a *valid* path keeps, for a grid (strictly more than it); a
+        checker has its own. ``min_clearance`` is the constraint the smoothing keeps.
     invalid_input
         What to do when the input path itself is not valid (:class:`InvalidInput`):
         ``"raise"`` (:class:`~improved_astar.errors.PlanningError`, default),
@@ -400,6 +559,20 @@ def smooth_rk4(
         ``M >= N`` (resampled), same end points, collision-free as a polyline.
     report : RK4Report
 
+    Notes
+    -----
+    The clearance constraint (``min_clearance = c``; on a grid the exact distance to the
+    closed obstacle squares, map border included): segment ``i`` of the resampled input
+    has clearance ``e_i``; segment ``i`` of the result keeps at least ``min(c, e_i)``, as a
+    continuous segment. So no part of the result is closer than ``c`` except where the
+    input is, and there it is not closer than the input was. It is a constraint of the
+    integration: after every RK4 step each segment closer than its target is pushed out
+    along the normal from its nearest obstacle point (:data:`PROJECTION_SWEEPS` passes);
+    the repair after the iterations checks it exactly and pulls any stretch still short of
+    it back toward the input (``report.clearance_repairs``). By default ``c`` is the input's
+    own clearance (0.5 cells for a grid path); pass ``min_clearance=0`` for a tighter,
+    shorter path.
+
     Examples
     --------
     >>> import numpy as np
@@ -410,7 +583,7 @@ def smooth_rk4(
     ([0.5, 0.5], [4.5, 4.5], True)
     """
     t0 = time.perf_counter()
-    prm = (params or RK4Params()).replace(**overrides)
+    prm = as_params(params).replace(**overrides)
     policy = choice(InvalidInput, invalid_input, "invalid_input")
     world = (GridChecker(grid_or_checker, margin=margin) if isinstance(grid_or_checker, GridMap)
              else grid_or_checker)
@@ -432,6 +605,49 @@ def smooth_rk4(
     p = smooth_resampled(p0, world, prm, policy, report)
     report.time_s = time.perf_counter() - t0
     return (raw.copy() if report.passthrough else p), report
+
+
+def clearance_targets(p0: np.ndarray, world: PathChecker, params: RK4Params,
+                      input_ok: np.ndarray | None = None) -> np.ndarray | None:
+    """Each segment's clearance target ``(M - 1,)`` in the checker's clearance units,
+    ``min(c, e_i)`` (see :func:`smooth_rk4`), or None when there is no constraint (``c = 0``,
+    or a checker without ``segments_clearance``). Segments known invalid get 0."""
+    c = params.min_clearance
+    measure = getattr(world, "segments_clearance", None)
+    if c == 0 or measure is None:
+        return None
+    m = len(p0)
+    # Only distances up to the target matter (a search radius, not the whole map). For the
+    # input's own clearance, its minimum: no segment is farther than its end points, so the
+    # smallest point distance bounds it.
+    limit = float(c) if c is not None else math.inf
+    bound = getattr(world, "points_clearance_bound", None)
+    if c is None and bound is not None:
+        limit = float(bound(p0))
+    clear = np.asarray(measure(p0, np.zeros(m), np.arange(m - 1), limit), float)
+    if input_ok is not None:
+        clear = np.where(input_ok == 0, 0.0, clear)
+    if c is None:  # the input's own clearance: the smallest (exact, it is below the bound)
+        limit = float(clear.min())
+        if not math.isfinite(limit) or limit <= 0:
+            return None
+    targets = np.minimum(clear, limit)
+    return targets if np.any(targets > 0) else None
+
+
+def repulsion_floors(targets: np.ndarray | None, m: int, params: RK4Params) -> np.ndarray:
+    """Each point's floor of ``d`` in eq. 9 ``(m,)``: ``min_distance``, and under the
+    clearance constraint the smaller target of the point's two segments (path units). Below
+    its target a point is the projection's business: eq. 9 there would only be a stiff wall
+    inside the constraint that the RK4 stages run into, collapsing the step (to the 1/1000
+    floor on grid paths) without moving the result. With ``r`` at or below the target
+    (the default ``r = 0.5`` and a grid path's 0.5) the repulsion is then off there."""
+    floors = np.full(m, float(params.min_distance))
+    if targets is not None:
+        vertex = np.minimum(np.concatenate([[targets[0]], targets]),
+                            np.concatenate([targets, [targets[-1]]]))
+        floors = np.maximum(floors, vertex)
+    return floors
 
 
 def smooth_resampled(p0: np.ndarray, world: PathChecker, params: RK4Params,
@@ -458,30 +674,40 @@ def smooth_resampled(p0: np.ndarray, world: PathChecker, params: RK4Params,
             report.passthrough = "the input path is not collision-free"
             report.valid = False
             return p0
-    p = _integrate(p0, world, params, report)
-    return _repair(p, p0, input_ok, world, report, params.fix_endpoints)
+    targets = clearance_targets(p0, world, params, input_ok)
+    frame = None
+    if targets is not None:
+        convert = getattr(world, "frame_targets", None)
+        frame = targets if convert is None else convert(p0, targets)
+        report.min_clearance = float(targets.min())
+    p = _integrate(p0, world, params, report, frame)
+    return _repair(p, p0, input_ok, world, report, params.fix_endpoints, targets)
 
 
-def _integrate(p0, world, params: RK4Params, report) -> np.ndarray:
-    """The RK4 iterations: compiled when the checker's repulsion is a grid's and
-    ``radius < 1`` (one loop, no per-call overhead; the numpy version is hundreds of small
-    array calls per iteration), else :func:`integrate_reference`. Both follow the same
-    trajectory (the tests compare them)."""
+def _integrate(p0, world, params: RK4Params, report, targets=None) -> np.ndarray:
+    """The RK4 iterations: compiled when the checker's repulsion is a grid's, ``radius <= 1``
+    and the targets are below one cell (one loop, no per-call overhead; the numpy version is
+    hundreds of small array calls per iteration), else :func:`integrate_reference`. Both
+    follow the same trajectory (the tests compare them)."""
     grid = getattr(world, "repulsion_grid", None)
-    if grid is None or params.radius >= 1.0:
-        return integrate_reference(p0, world, params, report)
-    return _integrate_compiled(p0, grid, params, report)
+    if grid is None or params.radius > 1.0:
+        return integrate_reference(p0, world, params, report, targets)
+    return _integrate_compiled(p0, grid, params, report, targets)
 
 
-def _integrate_compiled(p0, grid: GridChecker, params: RK4Params, report) -> np.ndarray:
+def _integrate_compiled(p0, grid: GridChecker, params: RK4Params, report,
+                        targets=None) -> np.ndarray:
     from .._kernels.rk4 import rk4_integrate_grid
 
     step = float(params.step)
+    tg = np.zeros(len(p0) - 1) if targets is None else np.ascontiguousarray(targets, float)
     p, iterations, change, min_step, changes, steps, diverged = rk4_integrate_grid(
         np.ascontiguousarray(p0, float), grid.padded_occupancy(), bool(grid.border_is_obstacle),
         float(params.alpha), float(params.beta), float(params.gamma), float(params.radius),
-        float(params.min_distance), step, int(params.max_iterations), float(params.threshold),
-        bool(params.fix_endpoints), _RK4_STABLE, _RK4_LIMIT, step * _MIN_STEP_FRACTION)
+        repulsion_floors(targets, len(p0), params), step, int(params.max_iterations),
+        float(params.threshold),
+        bool(params.fix_endpoints), _RK4_STABLE, _RK4_LIMIT, step * _MIN_STEP_FRACTION,
+        params.repulsion is Repulsion.SUM, tg, PROJECTION_SWEEPS)
     if diverged:
         raise FloatingPointError("RK4 integration diverged; lower step or gamma")
     report.iterations = int(iterations)
@@ -495,14 +721,19 @@ def _integrate_compiled(p0, grid: GridChecker, params: RK4Params, report) -> np.
 
 
 def integrate_reference(p0: np.ndarray, world: PathChecker, params: RK4Params,
-                        report: RK4Report) -> np.ndarray:
+                        report: RK4Report, targets: np.ndarray | None = None) -> np.ndarray:
     """The RK4 iterations in numpy, for any checker; fills ``report``'s iteration fields and
-    returns the integrated points ``(M, 2)``."""
+    returns the integrated points ``(M, 2)``. ``targets`` ``(M - 1,)``: each segment's
+    clearance in the path's frame, enforced after every step by the checker's ``project``
+    (when it has one)."""
     step, max_iterations, threshold = params.step, params.max_iterations, params.threshold
+    project = getattr(world, "project", None) if targets is not None else None
+
+    floors = repulsion_floors(targets, len(p0), params)
 
     def force(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Eq. 7-9 summed (zero at fixed end points) and each point's stiffness bound."""
-        attract, smooth, repel, _, stiff = _forces(p, p0, world, params)
+        attract, smooth, repel, _, stiff = _forces(p, p0, world, params, floors)
         f = attract + smooth + repel
         if params.fix_endpoints:
             f[[0, -1]] = 0.0
@@ -529,11 +760,15 @@ def integrate_reference(p0: np.ndarray, world: PathChecker, params: RK4Params,
             if h * worst <= _RK4_LIMIT or h <= floor:
                 break
             h = max(_RK4_STABLE / worst, floor)
-        delta = (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        p = p + delta
+        before = p
+        p = p + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if not np.all(np.isfinite(p)):
             raise FloatingPointError("RK4 integration diverged; lower step or gamma")
-        # change = step * the largest point velocity (the displacement an h = step would give).
+        if project is not None:
+            project(p, before, targets, params.fix_endpoints, PROJECTION_SWEEPS)
+        # change = step * the largest point velocity (the displacement an h = step would
+        # give), after the projection: a step the constraint undoes is no change.
+        delta = p - before
         change = float(np.sqrt(np.max(np.einsum("ij,ij->i", delta, delta)))) * (step / h)
         report.change_history.append(change)
         report.step_history.append(h)
@@ -554,7 +789,7 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True))
 
 
-def _repair(p, p0, input_ok, world, report, fixed) -> np.ndarray:
+def _repair(p, p0, input_ok, world, report, fixed, targets=None) -> np.ndarray:
     m = len(p)
     if fixed:  # exactly, not to round-off
         p[0], p[-1] = p0[0], p0[-1]
@@ -569,23 +804,36 @@ def _repair(p, p0, input_ok, world, report, fixed) -> np.ndarray:
             t = (s0[a:b] - s0[lo]) / max(s0[hi] - s0[lo], 1e-300)
             p[a:b] = p[lo] + t[:, None] * (p[hi] - p[lo])
         report.interpolated = int(bad.sum())
-    # 2. Continuous check; pull invalid stretches back toward the input until valid.
+    # 2. Continuous check (validity, and the clearance targets); pull failing stretches back
+    #    toward the input until they pass. The input passes by construction (its own
+    #    clearance bounds each target), so this ends.
     smoothed = p.copy()
     lam = np.ones(m)
     taper = 3
     cone = -np.abs(np.arange(-taper, taper + 1)) / (taper + 1.0)
     check = np.arange(m - 1)
     seg_ok = np.ones(m - 1, bool)
+    clear_ok = np.ones(m - 1, bool)
+    constrained = (np.zeros(m - 1, bool) if targets is None else targets > 0)
     rounds = 0
     while True:
         current = p0 + lam[:, None] * (smoothed - p0)
         seg_ok[check] = world.segments_valid(current, lam, check)
+        need = check[constrained[check] & seg_ok[check]]
+        if len(need):
+            got = world.segments_clearance(current, lam, need, float(targets[need].max()))
+            ok = np.asarray(got) >= targets[need] - _CLEARANCE_EPS
+            if rounds == 0:
+                report.clearance_repairs = int(np.count_nonzero(~ok))
+            clear_ok[need] = ok
+        clear_ok[check[~seg_ok[check]]] = True  # invalid: repaired as such
         # Acceptable: valid, or exactly an (invalid) input segment - never worse than it.
         on_input = (lam[:-1] == 0) & (lam[1:] == 0)
         unknown = np.flatnonzero(~seg_ok & on_input & (input_ok < 0))
         if len(unknown):
             input_ok[unknown] = world.segments_valid(p0, np.zeros(m), unknown)
-        bad_seg = np.flatnonzero(~seg_ok & ~(on_input & (input_ok == 0)))
+        bad_seg = np.flatnonzero((~seg_ok & ~(on_input & (input_ok == 0)))
+                                 | (~clear_ok & ~on_input))
         if len(bad_seg) == 0:
             break
         rounds += 1
