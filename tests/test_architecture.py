@@ -2,6 +2,7 @@
 
 * The core (everything but ``ompl/``, ``bench/`` and the console script) never imports OMPL,
   nor the layers above it; ``ompl/`` never imports the harness.
+* The compiled kernels (``_kernels/``), the ground floor, import no other module of ours.
 * No module imports itself back through others (no import cycles, function-level imports
   included).
 """
@@ -71,6 +72,14 @@ def test_the_ompl_layer_never_imports_the_harness():
                 if _module_name(f).startswith("improved_astar.ompl")
                 for mod in _imports(f) if mod.startswith(("improved_astar.bench",
                                                           "improved_astar.cli"))]
+    assert offences == []
+
+
+def test_the_kernels_import_nothing_of_ours_above_them():
+    offences = [f"{_module_name(f)} imports {mod}" for f in _FILES
+                if _module_name(f).startswith("improved_astar._kernels")
+                for mod in _imports(f) if mod.startswith("improved_astar")
+                and not mod.startswith("improved_astar._kernels")]
     assert offences == []
 
 

@@ -6,6 +6,7 @@ these kernels in plain Python APIs and own validation; the kernels trust their i
 * :mod:`.grid`: the padded, flattened grid layout every grid kernel shares, node states,
   the 8 moves, heuristics, path traces;
 * :mod:`.heap`: the binary heaps of the open lists;
+* :mod:`.costs`: eq. 5, the angle cost, compiled (its one home);
 * :mod:`.astar` (basic A*, jump point search), :mod:`.paper` (eq. 3-5 literally),
   :mod:`.thetastar`, :mod:`.improved_thetastar` (Theta* with the angle-change penalty),
   :mod:`.visibility` (the penalty solved exactly on the visibility graph of cell centres),

@@ -7,7 +7,7 @@ of sight (:func:`~improved_astar._kernels.thetastar.line_of_sight`): with ``k > 
 cheapest of the expanded state and its ancestors up the chain while in sight, with ``k = 0``
 Theta*'s rule (the expanded state's parent when in sight, else the state). Its g is the
 path's length plus ``k * shifted_angle_cost(cos)`` (eq. 5 shifted, from its one home
-:mod:`improved_astar.search.costs`) for the real heading change at each vertex before it
+:mod:`.costs`) for the real heading change at each vertex before it
 (the bins only decide which alternatives a cell keeps; the penalty sees the real segments).
 numba's cache does not see edits of that function: after changing it, delete this module's
 ``__pycache__`` entries.
@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..search.costs import shifted_angle_cost
+from .costs import shifted_angle_cost
 from .grid import CLOSED, DX8, DY8, INF, OPEN, UNSEEN, diag_ok, euclidean, trace
 from .heap import pop, push
 from .thetastar import line_of_sight

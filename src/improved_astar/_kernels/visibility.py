@@ -5,7 +5,7 @@ Vertices are the free cell centres; an edge joins two vertices in line of sight
 (:func:`~improved_astar._kernels.thetastar.line_of_sight`). A state is a directed edge
 (previous vertex, vertex), the start has no previous vertex; moving on to w costs
 ``|v w| + k * shifted_angle_cost(cos)`` of the heading change at v (eq. 5 shifted, from its
-one home :mod:`improved_astar.search.costs`; numba's cache does not see edits of it). A* with
+one home :mod:`.costs`; numba's cache does not see edits of it). A* with
 the Euclidean distance to the goal (consistent: every edge costs at least its length), so the
 first goal state popped is optimal.
 """
@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..search.costs import shifted_angle_cost
+from .costs import shifted_angle_cost
 from .heap import pop, push
 from .thetastar import line_of_sight
 

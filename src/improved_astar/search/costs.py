@@ -7,47 +7,24 @@
 that going straight costs 0 instead of the reward 2/e - 1 and every edge cost stays positive.
 The any-angle search (:mod:`.improved_thetastar`) adds the same shifted penalty at each vertex
 of its polyline, for the cosine of the real heading change there
-(:func:`shifted_angle_cost`, compiled so that its kernel calls it).
+(:func:`shifted_angle_cost`). Eq. 5 itself is written once, compiled, in
+:mod:`improved_astar._kernels.costs` (the kernels call it; this module maps it over arrays).
 """
 
 from __future__ import annotations
 
 import functools
-import math
 
 import numpy as np
-from numba import njit
 
+from .._kernels.costs import angle_cost_scalar, shifted_angle_cost
 from .moves import lattice_moves
 
 __all__ = ["angle_cost", "lattice_turn_costs", "paper_turn_table", "shifted_angle_cost",
            "turn_cosines"]
 
 
-@njit(cache=True)
-def _angle_cost(c: float) -> float:
-    # eq. 5, the one place it is written; angle_cost maps it over arrays
-    if c > 0:
-        return 2.0 * math.exp(-c) - 1.0
-    return 1.0 - c
-
-
-_angle_cost_array = np.vectorize(_angle_cost, otypes=[float])
-
-
-@njit(cache=True)
-def shifted_angle_cost(cos_theta: float) -> float:
-    """Eq. 5 shifted so that going straight on costs 0: ``angle_cost(cos) - angle_cost(1)``
-    (0 at ``cos = 1``, 1.264 at 90 degrees, 2.264 for a reversal); ``cos`` is clipped to
-    [-1, 1]. A compiled scalar function: the any-angle kernels call it.
-
-    Examples
-    --------
-    >>> shifted_angle_cost(1.0), round(shifted_angle_cost(0.0), 3)
-    (0.0, 1.264)
-    """
-    c = min(1.0, max(-1.0, cos_theta))
-    return _angle_cost(c) - _angle_cost(1.0)
+_angle_cost_array = np.vectorize(angle_cost_scalar, otypes=[float])
 
 
 def angle_cost(cos_theta: np.ndarray | float) -> np.ndarray | float:
