@@ -204,7 +204,7 @@ def write_summary(records: Iterable[dict[str, Any]], path: str | Path) -> Path:
 
 
 # -- figures -------------------------------------------------------------------------------
-def _safe(name: str) -> str:
+def safe_name(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.+-]+", "_", name).strip("_")
 
 
@@ -214,40 +214,54 @@ def _save(fig, path: Path) -> Path:
 
 
 def _path_figure(problem, recs: list[dict[str, Any]], pipelines: list[str], path: Path) -> Path:
+    """A grid problem's paths over its occupancy, from its start cell to its goal cell."""
+    grid = problem.grid
+    ends = np.array([problem.start, problem.goal], float) + 0.5
+    return path_panels(problem.spec, recs, pipelines, path, extent=(0, grid.width, 0, grid.height),
+                       blocked=grid.occupancy, ends=ends,
+                       size=4.2 if grid.width <= 64 else 5.5)
+
+
+def path_panels(title: str, recs: list[dict[str, Any]], pipelines: list[str], path: Path, *,
+                extent: tuple[float, float, float, float], blocked: np.ndarray | None = None,
+                ends: np.ndarray | None = None, size: float = 4.2) -> Path:
+    """One panel per pipeline with the path of each record's planner (one colour each, one
+    legend) over ``blocked`` (a boolean raster, True = obstacle, spanning ``extent`` =
+    ``(x0, x1, y0, y1)``; none drawn if None), and the start and goal ``ends`` ((2, 2); if
+    None, the ends of the first path drawn). Writes and returns ``path``."""
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
 
-    grid = problem.grid
+    x0, x1, y0, y1 = extent
     n = len(pipelines)
     cols = min(n, 3)
     rows_ = math.ceil(n / cols)
-    size = 4.2 if grid.width <= 64 else 5.5
-    fig = Figure(figsize=(size * cols, size * rows_ * grid.height / grid.width + 0.4))
+    fig = Figure(figsize=(size * cols, size * rows_ * (y1 - y0) / (x1 - x0) + 0.4))
     planners = list(dict.fromkeys(r["planner"] for r in recs))
     colours = {p: f"C{i % 10}" for i, p in enumerate(planners)}
     for i, pipe in enumerate(pipelines):
         ax = fig.add_subplot(rows_, cols, i + 1)
-        ax.imshow(grid.occupancy, cmap="Greys", origin="lower", interpolation="nearest",
-                  extent=(0, grid.width, 0, grid.height), vmin=0, vmax=1.4)
+        if blocked is not None:
+            ax.imshow(blocked, cmap="Greys", origin="lower", interpolation="nearest",
+                      extent=extent, vmin=0, vmax=1.4)
         for rec in recs:
             pts = rec.get("pipelines", {}).get(pipe, {}).get("path")
             if pts:
                 a = np.asarray(pts)
-                ax.plot(a[:, 0], a[:, 1], "-", lw=1.4, color=colours[rec["planner"]],
-                        label=rec["planner"])
-        sx, sy = np.asarray(problem.start) + 0.5
-        gx, gy = np.asarray(problem.goal) + 0.5
-        ax.plot([sx], [sy], "o", color="limegreen", ms=7, mec="k")
-        ax.plot([gx], [gy], "X", color="purple", ms=8, mec="k")
+                ends = a[[0, -1]] if ends is None else ends
+                ax.plot(a[:, 0], a[:, 1], "-", lw=1.4, color=colours[rec["planner"]])
+        if ends is not None:
+            ax.plot(*ends[0], "o", color="limegreen", ms=7, mec="k")
+            ax.plot(*ends[1], "X", color="purple", ms=8, mec="k")
         ax.set_title(f"pipeline: {pipe}", fontsize=9)
-        ax.set_xlim(0, grid.width)
-        ax.set_ylim(0, grid.height)
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
         ax.set_aspect("equal")
         ax.tick_params(labelsize=7)
     handles = [Line2D([], [], color=colours[p], lw=1.6, label=p) for p in planners]
     fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 4), fontsize=7,
                bbox_to_anchor=(0.5, -0.02 - 0.03 * math.ceil(len(handles) / 4)))
-    fig.suptitle(problem.spec, fontsize=10)
+    fig.suptitle(title, fontsize=10)
     return _save(fig, path)
 
 
@@ -437,13 +451,13 @@ def write_figures(records: Iterable[dict[str, Any]], out_dir: str | Path, *, job
         if problem.grid is None or problem.start is None or problem.goal is None:
             continue  # a user problem without a grid (.world_figures) or a goal cell
         pipelines = list(dict.fromkeys(p for r in recs for p in r.get("pipeline_names", [])))
-        written.append(_path_figure(problem, recs, pipelines, out / f"paths_{_safe(spec)}.png"))
+        written.append(_path_figure(problem, recs, pipelines, out / f"paths_{safe_name(spec)}.png"))
     rows = csv_rows(records)
     params = {r["planner"]: r.get("planner_params", {}) for r in records}
     for family, groups in _groups(rows).items():
-        written.append(_box_figure(family, groups, out / f"box_{_safe(family)}.png"))
+        written.append(_box_figure(family, groups, out / f"box_{safe_name(family)}.png"))
         fam_rows = [r for rs in groups.values() for r in rs]
-        k = _k_sweep_figure(family, fam_rows, params, out / f"k_sweep_{_safe(family)}.png")
+        k = _k_sweep_figure(family, fam_rows, params, out / f"k_sweep_{safe_name(family)}.png")
         if k is not None:
             written.append(k)
     return written

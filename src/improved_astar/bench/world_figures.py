@@ -6,13 +6,13 @@ the problem's own coordinates.
 
 from __future__ import annotations
 
-import math
-import re
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .report import path_panels, safe_name
 
 __all__ = ["write_world_figures"]
 
@@ -20,14 +20,7 @@ __all__ = ["write_world_figures"]
 RASTER = 300
 
 
-def _safe(name: str) -> str:
-    return re.sub(r"[^A-Za-z0-9_.+-]+", "_", name).strip("_")
-
-
 def _figure(problem, recs: list[dict[str, Any]], pipelines: list[str], path: Path) -> Path:
-    from matplotlib.figure import Figure
-    from matplotlib.lines import Line2D
-
     from ..ompl.spaces import space_bounds
 
     (x0, y0), (x1, y1) = space_bounds(problem.setup.getSpaceInformation())
@@ -41,39 +34,8 @@ def _figure(problem, recs: list[dict[str, Any]], pipelines: list[str], path: Pat
             blocked = d.reshape(gx.shape) <= 0
         except Exception:  # a clearance function that breaks the contract: paths only (its
             blocked = None  # runs' metrics already carry the error)
-    n = len(pipelines)
-    cols = min(n, 3)
-    rows = math.ceil(n / cols)
-    aspect = (y1 - y0) / (x1 - x0)
-    fig = Figure(figsize=(4.2 * cols, 4.2 * rows * aspect + 0.4))
-    planners = list(dict.fromkeys(r["planner"] for r in recs))
-    colours = {p: f"C{i % 10}" for i, p in enumerate(planners)}
-    ends = None
-    for i, pipe in enumerate(pipelines):
-        ax = fig.add_subplot(rows, cols, i + 1)
-        if blocked is not None:
-            ax.imshow(blocked, cmap="Greys", origin="lower", interpolation="nearest",
-                      extent=(x0, x1, y0, y1), vmin=0, vmax=1.4)
-        for rec in recs:
-            pts = rec.get("pipelines", {}).get(pipe, {}).get("path")
-            if pts:
-                a = np.asarray(pts)
-                ends = a[[0, -1]] if ends is None else ends
-                ax.plot(a[:, 0], a[:, 1], "-", lw=1.4, color=colours[rec["planner"]])
-        if ends is not None:
-            ax.plot(*ends[0], "o", color="limegreen", ms=7, mec="k")
-            ax.plot(*ends[1], "X", color="purple", ms=8, mec="k")
-        ax.set_title(f"pipeline: {pipe}", fontsize=9)
-        ax.set_xlim(x0, x1)
-        ax.set_ylim(y0, y1)
-        ax.set_aspect("equal")
-        ax.tick_params(labelsize=7)
-    handles = [Line2D([], [], color=colours[p], lw=1.6, label=p) for p in planners]
-    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 4), fontsize=7,
-               bbox_to_anchor=(0.5, -0.02 - 0.03 * math.ceil(len(handles) / 4)))
-    fig.suptitle(problem.spec, fontsize=10)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    return path
+    return path_panels(problem.spec, recs, pipelines, path, extent=(x0, x1, y0, y1),
+                       blocked=blocked)
 
 
 def write_world_figures(records, out_dir: str | Path, *, max_figures: int = 12) -> list[Path]:
@@ -99,5 +61,5 @@ def write_world_figures(records, out_dir: str | Path, *, max_figures: int = 12) 
         recs = by_problem[spec]
         pipelines = list(dict.fromkeys(p for r in recs for p in r.get("pipeline_names", [])))
         out.mkdir(parents=True, exist_ok=True)
-        written.append(_figure(problem, recs, pipelines, out / f"paths_{_safe(spec)}.png"))
+        written.append(_figure(problem, recs, pipelines, out / f"paths_{safe_name(spec)}.png"))
     return written
