@@ -22,7 +22,7 @@ from ..smoothing.rk4 import (
     resample_path,
     smooth_resampled,
 )
-from .spaces import array_to_path, path_to_array, space_kind
+from .spaces import array_to_path, path_to_array, set_state, space_kind
 from .validity import FCLValidityChecker, GridValidityChecker
 
 __all__ = ["RK4Smoother", "SpaceInformationChecker"]
@@ -202,12 +202,7 @@ class SpaceInformationChecker:
         for k, (xy, th) in enumerate(self._samples(points, yaw, index)):
             best = math.inf
             for (x, y), a in zip(xy.tolist(), th.tolist(), strict=True):
-                if self.se2:
-                    state.setXY(x, y)
-                    state.setYaw(a)
-                else:
-                    state[0] = x
-                    state[1] = y
+                set_state(state, x, y, a, se2=self.se2)
                 best = min(best, float(self._state_clearance(state)))
             out[k] = best
         return out
@@ -257,12 +252,7 @@ class SpaceInformationChecker:
         return _wrap(yaw)
 
     def _valid(self, s, x: float, y: float, yaw: float) -> bool:
-        if self.se2:
-            s.setXY(x, y)
-            s.setYaw(yaw)
-        else:
-            s[0] = x
-            s[1] = y
+        set_state(s, x, y, yaw, se2=self.se2)
         return bool(self.si.isValid(s))  # as OMPL's own checks: the checker decides bounds
 
     def points_valid(self, points: np.ndarray) -> np.ndarray:
