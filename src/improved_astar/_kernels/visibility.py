@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from .costs import shifted_angle_cost
+from .grid import trace
 from .heap import pop, push
 from .thetastar import line_of_sight
 
@@ -82,17 +83,7 @@ def visibility_astar(free, wp, start, goal, corner_cutting, k):
         p = st // nv
         v = st % nv
         if v == t:
-            n = 0
-            c = st
-            while c >= 0:
-                n += 1
-                c = parent[c]
-            out = np.empty(n, np.int64)
-            c = st
-            for i in range(n - 1, -1, -1):
-                out[i] = verts[c % nv]
-                c = parent[c]
-            return out, g[st], expansions
+            return verts[trace(parent, st) % nv], g[st], expansions
         for e in range(offsets[v], offsets[v + 1]):
             w = targets[e]
             nxt = v * nv + w
