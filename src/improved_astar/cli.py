@@ -394,8 +394,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     from .bench.cli import (  # light: their imports are lazy
         add_bench_arguments,
+        add_pareto_arguments,
         add_reproduce_arguments,
         run_bench,
+        run_pareto,
         run_reproduce,
     )
 
@@ -407,8 +409,6 @@ def build_parser() -> argparse.ArgumentParser:
                                          "plus 500 random maps per density with CIs")
     add_reproduce_arguments(r)
     r.set_defaults(func=run_reproduce)
-    from .bench.pareto import add_pareto_arguments, run_pareto
-
     f = sub.add_parser("pareto", help="turns against length over 500 random maps per density: "
                                       "every grid search and k sweep, raw and after RK4")
     add_pareto_arguments(f)

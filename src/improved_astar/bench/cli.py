@@ -8,8 +8,8 @@ import argparse
 import sys
 from pathlib import Path
 
-__all__ = ["add_bench_arguments", "add_reproduce_arguments", "main", "run_bench",
-           "run_reproduce"]
+__all__ = ["add_bench_arguments", "add_pareto_arguments", "add_reproduce_arguments", "main",
+           "run_bench", "run_pareto", "run_reproduce"]
 
 EXAMPLES = """examples:
   improved-astar bench --problems random:20x20:0.3:1-20 --planners astar improved_k2_exact \\
@@ -194,6 +194,19 @@ def add_reproduce_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentPars
     return p
 
 
+def _resumable(name: str, out: Path, engine, run):
+    """``run()``'s result, or None after Ctrl-C (said on stderr: the same command resumes);
+    the engine is closed either way."""
+    try:
+        return run()
+    except KeyboardInterrupt:
+        print(f"\n{name}: interrupted; run the same command again to resume ({out}).",
+              file=sys.stderr)
+        return None
+    finally:
+        engine.close()
+
+
 def run_reproduce(args: argparse.Namespace) -> int:
     from .engines import make_engine
     from .reproduce import reproduce
@@ -205,17 +218,12 @@ def run_reproduce(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return 2
     engine = make_engine(args.workers, args.dask)
-    try:
-        text = reproduce(args.out, engine, maps=args.maps, comparator_maps=args.comparator_maps,
-                         runs=args.runs, time_limit=args.time_limit,
-                         progress=not args.no_progress, config_dir=args.config_dir,
-                         paper_dir=args.paper_dir)
-    except KeyboardInterrupt:
-        print(f"\nreproduce: interrupted; run the same command again to resume ({args.out}).",
-              file=sys.stderr)
+    text = _resumable("reproduce", args.out, engine, lambda: reproduce(
+        args.out, engine, maps=args.maps, comparator_maps=args.comparator_maps, runs=args.runs,
+        time_limit=args.time_limit, progress=not args.no_progress, config_dir=args.config_dir,
+        paper_dir=args.paper_dir))
+    if text is None:
         return 130
-    finally:
-        engine.close()
     print(text)
     print(f"report: {args.out / 'report.md'}")
     if args.update_readme is not None:
@@ -231,4 +239,35 @@ def run_reproduce(args: argparse.Namespace) -> int:
             print(f"reproduce: cannot update {args.update_readme}: {exc}", file=sys.stderr)
             return 2
         print(f"updated: {args.update_readme}, {target}")
+    return 0
+
+
+def add_pareto_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    p.add_argument("--out", type=Path, default=Path("pareto-results"),
+                   help="output directory; rerunning into it resumes")
+    p.add_argument("--maps", type=int, default=500,
+                   help="random 20 x 20 maps per density for the grid searches")
+    p.add_argument("--sampling-maps", type=int, default=50,
+                   help="of those, maps for RRT* and PRM")
+    p.add_argument("--time-limit", type=float, default=0.2, help="seconds per RRT* / PRM run")
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default: one per CPU; 0 = in this process)")
+    p.add_argument("--config-dir", type=Path, default=None, help="planner files directory")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    return p
+
+
+def run_pareto(args: argparse.Namespace) -> int:
+    """The ``pareto`` subcommand; returns the exit code."""
+    from .engines import make_engine
+    from .pareto import pareto
+
+    engine = make_engine(args.workers, None)
+    text = _resumable("pareto", args.out, engine, lambda: pareto(
+        args.out, engine, maps=args.maps, sampling_maps=args.sampling_maps,
+        time_limit=args.time_limit, progress=not args.no_progress, config_dir=args.config_dir))
+    if text is None:
+        return 130
+    print(text)
+    print(f"figure: {args.out / 'pareto.png'}")
     return 0

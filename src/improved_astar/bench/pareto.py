@@ -20,7 +20,6 @@ length after RK4: what the planner's turns cost once smoothed.
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from collections import defaultdict
@@ -32,7 +31,7 @@ import numpy as np
 
 from .report import mean_ci
 
-__all__ = ["GOAL", "Family", "add_pareto_arguments", "families", "pareto", "run_pareto"]
+__all__ = ["GOAL", "Family", "families", "pareto"]
 
 DENSITIES = (0.2, 0.3)
 RAW, RK4 = "none", "rk4"
@@ -428,38 +427,3 @@ def pareto(out_dir: str | Path, engine, *, maps: int = 500, sampling_maps: int =
     if progress:
         print(f"pareto: {png}", file=sys.stderr)
     return text
-
-
-def add_pareto_arguments(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    p.add_argument("--out", type=Path, default=Path("pareto-results"),
-                   help="output directory; rerunning into it resumes")
-    p.add_argument("--maps", type=int, default=500,
-                   help="random 20 x 20 maps per density for the grid searches")
-    p.add_argument("--sampling-maps", type=int, default=50,
-                   help="of those, maps for RRT* and PRM")
-    p.add_argument("--time-limit", type=float, default=0.2, help="seconds per RRT* / PRM run")
-    p.add_argument("--workers", type=int, default=None,
-                   help="worker processes (default: one per CPU; 0 = in this process)")
-    p.add_argument("--config-dir", type=Path, default=None, help="planner files directory")
-    p.add_argument("--no-progress", action="store_true", help="no progress bars")
-    return p
-
-
-def run_pareto(args: argparse.Namespace) -> int:
-    """The ``pareto`` subcommand; returns the exit code."""
-    from .engines import make_engine
-
-    engine = make_engine(args.workers, None)
-    try:
-        text = pareto(args.out, engine, maps=args.maps, sampling_maps=args.sampling_maps,
-                      time_limit=args.time_limit, progress=not args.no_progress,
-                      config_dir=args.config_dir)
-    except KeyboardInterrupt:
-        print(f"\npareto: interrupted; run the same command again to resume ({args.out}).",
-              file=sys.stderr)
-        return 130
-    finally:
-        engine.close()
-    print(text)
-    print(f"figure: {args.out / 'pareto.png'}")
-    return 0
