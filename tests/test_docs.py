@@ -9,7 +9,8 @@ import pytest
 
 MODULES = ["improved_astar.search.costs", "improved_astar.search.moves",
            "improved_astar.search.lattice", "improved_astar.search.plan",
-           "improved_astar.smoothing.rk4", "improved_astar.metrics"]
+           "improved_astar.smoothing.rk4", "improved_astar.smoothing.rk4_params",
+           "improved_astar.smoothing.repair", "improved_astar.metrics"]
 
 
 @pytest.mark.parametrize("name", MODULES)

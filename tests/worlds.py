@@ -26,3 +26,19 @@ def world_path(grid: GridMap, method: str = "improved") -> np.ndarray:
     res = plan(grid, (1, 1), (grid.width - 2, grid.height - 2), method=method)
     assert res.found
     return grid.to_world(res.path)
+
+
+def empty_grid(n: int = 40) -> GridMap:
+    """An ``n`` x ``n`` map without obstacles."""
+    return GridMap(np.zeros((n, n), bool))
+
+
+def detour_world() -> tuple[GridMap, np.ndarray]:
+    """A 12 x 12 map with a block standing on its lower edge, and the basic A* path from (1, 1)
+    around it to (10, 1): springs alone would pull that path through the block."""
+    occ = np.zeros((12, 12), bool)
+    occ[0:7, 4:8] = True  # a block the path must go around
+    grid = GridMap(occ)
+    res = plan(grid, (1, 1), (10, 1), method="astar")
+    assert res.found
+    return grid, res.path

@@ -1,35 +1,20 @@
-"""RK4 smoother: eq. 6-9 against hand computation, equilibria, the validity guarantee (checked
-independently by dense sampling of the occupancy grid), the compiled loop against the numpy
-reference, and bad input."""
+"""RK4 smoother: eq. 6-9 against hand computation, equilibria, the compiled loop against the
+numpy reference, and bad input. The parameters' ranges are tested in test_rk4_params.py, the
+clearance constraint in test_clearance.py, the validity guarantee in test_repair.py."""
 
 from __future__ import annotations
 
 import math
-import re
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
-from hypothesis import strategies as st
 
-from improved_astar.errors import ParameterError
 from improved_astar.maps.grid import GridMap
-from improved_astar.metrics import curvature_sign_changes
 from improved_astar.search.plan import plan
 from improved_astar.smoothing.checkers import GridChecker
-from improved_astar.smoothing.distance import path_is_free, segment_pairs_free
+from improved_astar.smoothing.distance import path_is_free
 from improved_astar.smoothing.rk4 import RK4Params, force_terms, resample_path, smooth_rk4
-from tests.reference import dense_free, shapely_segment_clearances
-
-
-def _empty(n: int = 40) -> GridMap:
-    return GridMap(np.zeros((n, n), bool))
-
-
-def _turns(path: np.ndarray) -> np.ndarray:
-    d = np.diff(path, axis=0)
-    heading = np.arctan2(d[:, 1], d[:, 0])
-    return np.angle(np.exp(1j * np.diff(heading)))
+from tests.worlds import detour_world, empty_grid
 
 
 # -- eq. 6-9 by hand --------------------------------------------------------------------------
@@ -37,7 +22,7 @@ def test_one_rk4_step_matches_hand_computation():
     # Middle point of (9,9)-(10,10)-(11,9), far from obstacles (r = 0.5): dy/dt = 0.1 (1 - y)
     # + 0.3 (0 + 0 - 2 y) = 0.1 - 0.7 y in the frame y = Y - 9, x stays put by symmetry.
     path = np.array([[9.0, 9.0], [10.0, 10.0], [11.0, 9.0]])
-    out, rep = smooth_rk4(path, _empty(), max_iterations=1, spacing=10.0)
+    out, rep = smooth_rk4(path, empty_grid(), max_iterations=1, spacing=10.0)
     f = lambda y: 0.1 - 0.7 * y  # noqa: E731
     k1 = f(1.0)
     k2 = f(1.0 + 0.5 * k1)
@@ -72,7 +57,7 @@ def test_force_terms_follow_their_formulas():
 
 def test_straight_path_in_free_space_is_a_fixed_point():
     path = np.column_stack([np.linspace(5, 30, 26), np.linspace(8, 20, 26)])
-    out, rep = smooth_rk4(path, _empty())
+    out, rep = smooth_rk4(path, empty_grid())
     np.testing.assert_allclose(out, resample_path(path, 1.0)[0], atol=1e-12)
     assert len(out) == 51  # each 1.1-cell segment split in two
     assert rep.converged and rep.iterations == 1 and rep.final_change < 1e-12
@@ -83,7 +68,7 @@ def test_free_space_converges_to_the_spring_equilibrium():
     # equilibrium solves (alpha I - beta L) P = alpha P0 on the interior.
     n = 12
     p0 = np.column_stack([10.0 + np.arange(n), 15.0 + (np.arange(n) % 2)])
-    out, rep = smooth_rk4(p0, _empty(), spacing=10.0, max_iterations=5000, threshold=1e-12)
+    out, rep = smooth_rk4(p0, empty_grid(), spacing=10.0, max_iterations=5000, threshold=1e-12)
     assert rep.converged
     alpha, beta = 0.1, 0.3
     k = n - 2
@@ -101,74 +86,6 @@ def test_resample_keeps_vertices_and_bounds_spacing():
     pts, source = resample_path(path, 1.0)
     assert np.all(np.hypot(*np.diff(pts, axis=0).T) <= 1.0 + 1e-12)
     np.testing.assert_array_equal(pts[np.isin(source, [0, 1, 2, 3])], path)
-
-
-# -- the guarantee ------------------------------------------------------------------------------
-def _corner_map() -> tuple[GridMap, np.ndarray]:
-    occ = np.zeros((12, 12), bool)
-    occ[0:7, 4:8] = True  # a block the path must go around
-    grid = GridMap(occ)
-    res = plan(grid, (1, 1), (10, 1), method="astar")
-    assert res.found
-    return grid, res.path
-
-
-def test_springs_alone_would_cut_the_corner_and_the_repair_prevents_it():
-    grid, path = _corner_map()
-    # No repulsion, strong springs, no clearance constraint: the raw RK4 result crosses the
-    # block.
-    out, rep = smooth_rk4(path, grid, gamma=0.0, beta=0.5, alpha=0.01, max_iterations=300,
-                          min_clearance=0.0)
-    assert rep.interpolated + rep.pulled_back + rep.reverted > 0
-    assert rep.valid and path_is_free(out, grid) and dense_free(out, grid)
-    np.testing.assert_array_equal(out[[0, -1]], path[[0, -1]])
-    assert np.sum(np.hypot(*np.diff(out, axis=0).T)) < np.sum(np.hypot(*np.diff(path, axis=0).T))
-
-
-def test_default_smoothing_shortens_and_keeps_clear():
-    grid, path = _corner_map()
-    out, rep = smooth_rk4(path, grid)
-    assert rep.valid and dense_free(out, grid)
-    assert np.abs(_turns(out)).max() < np.abs(_turns(path)).max()
-    out_m, rep_m = smooth_rk4(path, grid, margin=0.3)
-    assert path_is_free(out_m, grid, margin=0.3)
-
-
-def _inflections(path: np.ndarray, tol: float = 1e-3) -> int:
-    """Sign changes of the turning direction, ignoring turns below ``tol`` radians."""
-    return curvature_sign_changes(path, tol)
-
-
-def _key_waypoints(path: np.ndarray) -> int:
-    return int(np.sum(np.abs(_turns(path)) > 1e-9))
-
-
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(seed=st.integers(0, 10_000), density=st.floats(0.0, 0.35),
-       size=st.integers(8, 28), method=st.sampled_from(["astar", "improved"]))
-def test_property_random_maps_and_paths(seed, density, size, method):
-    rng = np.random.default_rng(seed)
-    occ = rng.random((size, size)) < density
-    free = np.argwhere(~occ)
-    assume(len(free) >= 2)
-    (sy, sx), (gy, gx) = free[rng.choice(len(free), 2, replace=False)]
-    grid = GridMap(occ)
-    res = plan(grid, (int(sx), int(sy)), (int(gx), int(gy)), method=method)
-    assume(res.found and len(res.path) >= 3)
-    for preset in ("paper", "default"):
-        out, rep = smooth_rk4(res.path, grid, preset)
-        assert rep.valid
-        assert dense_free(out, grid)
-        assert path_is_free(out, grid)
-        np.testing.assert_array_equal(out[0], res.path[0])
-        np.testing.assert_array_equal(out[-1], res.path[-1])
-    # The paper's smoother adds no inflections; the default may (it wraps corners at exactly
-    # the input's clearance, README "What each smoother trades"), but keeps that clearance.
-    paper, _ = smooth_rk4(res.path, grid, "paper")
-    assert _inflections(paper) <= _key_waypoints(res.path)
-    own = shapely_segment_clearances(res.path, grid).min()
-    assert shapely_segment_clearances(out, grid).min() >= own - 1e-9
-
 
 # -- compiled integration against the numpy reference -------------------------------------------
 def _random_case(seed: int):
@@ -276,7 +193,7 @@ def test_compiled_integration_matches_numpy_reference(seed):
 def test_smooth_rk4_uses_the_kernel_and_agrees_end_to_end(monkeypatch):
     from improved_astar.smoothing import rk4
 
-    grid, path = _corner_map()
+    grid, path = detour_world()
     calls = []
     compiled = rk4._integrate_compiled
     monkeypatch.setattr(rk4, "_integrate_compiled", lambda *a: calls.append(1) or compiled(*a))
@@ -299,7 +216,7 @@ def test_smooth_rk4_uses_the_kernel_and_agrees_end_to_end(monkeypatch):
 
 # -- bad input ----------------------------------------------------------------------------------
 def test_bad_paths():
-    grid = _empty(10)
+    grid = empty_grid(10)
     with pytest.raises(ValueError, match="no points"):
         smooth_rk4(np.zeros((0, 2)), grid)
     with pytest.raises(ValueError, match="shape"):
@@ -339,7 +256,7 @@ def test_invalid_input_path():
 
 def test_a_single_point_passes_through():
     # plan() returns one cell when start == goal; the smoother must take it as it is
-    grid = _empty(10)
+    grid = empty_grid(10)
     r = plan(grid, (3, 4), (3, 4))
     assert r.path.tolist() == [[3.5, 4.5]]
     for path in (r.path, np.repeat(r.path, 3, axis=0)):
@@ -348,99 +265,6 @@ def test_a_single_point_passes_through():
         assert rep.passthrough == "a single point: nothing to smooth" and rep.valid
     blocked = GridMap(np.ones((2, 2), bool))
     assert not smooth_rk4([[0.5, 0.5]], blocked)[1].valid
-
-
-@pytest.mark.parametrize("overrides, words", [
-    ({"spacing": 1e-9}, "spacing 1e-09 would resample the path (3.41421 long, 3 points) into "
-                        "3.41e+09 points, more than the limit of 1,000,000; use spacing >= "
-                        "3.41e-06"),
-    ({"max_iterations": 10**9}, "max_iterations must be an integer in [0, 100000], got "
-                                "1000000000"),
-    ({"alpha": 1e300}, "alpha must be a number in [0, 1000], got 1e+300"),
-    ({"gamma": 1e4}, "gamma must be a number in [0, 1000]"),
-    ({"step": 1e308}, "step must be a number in (0, 1000]"),
-    ({"min_distance": 1e-300}, "min_distance must be a number in [1e-06, 1000)"),
-    ({"beta": 1000.0}, "step * (alpha + 4 beta) = 4000.1 must be <= 2500"),
-    ({"fix_endpoints": "no"}, "fix_endpoints must be True or False"),
-])
-def test_ranges_that_would_exhaust_memory_time_or_floats(overrides, words):
-    path = np.array([[1.5, 1.5], [2.5, 2.5], [4.5, 2.5]])
-    with pytest.raises(ParameterError, match=re.escape(words)):
-        smooth_rk4(path, _empty(10), **overrides)
-
-
-@pytest.mark.parametrize("name, value", [
-    ("alpha", -0.1), ("beta", math.nan), ("gamma", -1.0), ("radius", 0.0), ("step", -1.0),
-    ("spacing", 0.0), ("threshold", -0.01), ("max_iterations", -1), ("max_iterations", 2.5),
-    ("min_distance", 0.6), ("margin", -0.2), ("invalid_input", "ignore"),
-])
-def test_parameters_out_of_range(name, value):
-    with pytest.raises(ValueError, match=name):
-        smooth_rk4(np.array([[1.5, 1.5], [2.5, 2.5], [3.5, 2.5]]), _empty(10), **{name: value})
-
-
-# -- the clearance constraint --------------------------------------------------------------------
-def _random_problems(seed: int, count: int, size: int = 20):
-    """``count`` random maps (20 % or 30 %) with a corner-to-corner path of each method."""
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < count:
-        occ = rng.random((size, size)) < rng.choice([0.2, 0.3])
-        occ[0, 0] = occ[-1, -1] = False
-        grid = GridMap(occ)
-        method = ("astar", "improved", "theta*")[len(out) % 3]
-        res = plan(grid, (0, 0), (size - 1, size - 1), method=method)
-        if res.found:
-            out.append((grid, res.path))
-    return out
-
-
-@pytest.mark.parametrize("c", [None, 0.3, 0.5, 0.8])
-def test_clearance_bound_holds_on_random_maps(c):
-    # The bound, checked with shapely's distances (independent of the package's geometry):
-    # each segment of the result keeps min(c, the input's clearance on that segment), and
-    # by default c is the input's own (minimum) clearance.
-    for grid, path in _random_problems(3, 6):
-        p0 = resample_path(path, 1.0)[0]
-        out, rep = smooth_rk4(path, grid, min_clearance=c)
-        assert rep.valid and len(out) == len(p0)
-        e = shapely_segment_clearances(p0, grid)
-        got = shapely_segment_clearances(out, grid)
-        wanted = np.minimum(e.min() if c is None else c, e)
-        assert np.all(got >= wanted - 1e-9), (got - wanted).min()
-        assert rep.min_clearance == pytest.approx(wanted.min(), abs=1e-9)
-        # where the input is closer than c, the result is not closer than the input there
-        tight = e < (e.min() if c is None else c)
-        assert np.all(got[tight] >= e[tight] - 1e-9)
-        # and the package's own exact check agrees (DistanceField geometry, segment by
-        # segment at its target; it counts a touch within 1e-9 as a collision)
-        for w in np.unique(wanted):
-            at = np.flatnonzero(wanted == w)
-            assert segment_pairs_free(out[at], out[at + 1], grid, margin=max(w - 3e-9, 0)).all()
-
-
-def test_clearance_is_kept_by_the_integration_not_by_rejection():
-    # A grid path keeps its 0.5 cells, shortened: the projection inside the integration does
-    # it (nothing left for the repair), and the result is shorter than the input.
-    for grid, path in _random_problems(5, 4)[:2]:
-        out, rep = smooth_rk4(path, grid)
-        assert rep.min_clearance == pytest.approx(0.5)
-        assert rep.clearance_repairs == 0 and rep.reverted == 0
-        assert shapely_segment_clearances(out, grid).min() >= 0.5 - 1e-9
-        assert np.sum(np.hypot(*np.diff(out, axis=0).T)) < np.sum(
-            np.hypot(*np.diff(path, axis=0).T)) - 0.3
-
-
-def test_the_paper_preset_lowers_clearance_the_default_does_not():
-    # What issue 15 measured: eq. 6-9 alone pull grid paths toward corners.
-    closer = 0
-    for grid, path in _random_problems(11, 6):
-        paper, _ = smooth_rk4(path, grid, "paper")
-        default, _ = smooth_rk4(path, grid)
-        own = shapely_segment_clearances(resample_path(path, 1.0)[0], grid).min()
-        assert shapely_segment_clearances(default, grid).min() >= own - 1e-9
-        closer += shapely_segment_clearances(paper, grid).min() < own - 0.05
-    assert closer >= 3
 
 
 def test_paper_preset_is_the_literal_equations():
@@ -498,34 +322,19 @@ def test_sum_repulsion_adds_the_squares_and_cancels_in_a_corridor():
     np.testing.assert_allclose(nearest, [[0.0, mag(0.3)]], rtol=1e-12)
 
 
-@pytest.mark.parametrize("overrides, words", [
-    ({"min_clearance": -0.5}, "min_clearance must be a number in [0, 1000]"),
-    ({"min_clearance": math.nan}, "min_clearance must be a number in [0, 1000]"),
-    ({"min_clearance": "wide"}, "min_clearance must be a number in [0, 1000]"),
-    ({"repulsion": "all"}, "repulsion"),
-])
-def test_bad_clearance_options(overrides, words):
-    with pytest.raises(ParameterError, match=re.escape(words)):
-        smooth_rk4(np.array([[1.5, 1.5], [2.5, 2.5], [4.5, 2.5]]), _empty(10), **overrides)
-    with pytest.raises(ParameterError, match="unknown RK4 preset 'fast'; presets: default, "
-                                             "paper"):
-        smooth_rk4(np.array([[1.5, 1.5], [2.5, 2.5], [4.5, 2.5]]), _empty(10), "fast")
+def test_every_name_of_the_smoother_stays_importable_from_rk4():
+    # The parameters, the report, the clearance constraint and the repair have modules of
+    # their own; what was importable from rk4 before still is, and is the same object.
+    from improved_astar.smoothing import clearance, repair, rk4, rk4_params, rk4_report
 
-
-def test_below_its_target_a_point_is_left_to_the_projection():
-    # Eq. 9's floor is each point's clearance target (the smaller of its two segments'), so
-    # the RK4 stages do not run into a stiff wall inside the constraint: on grid paths the
-    # step stays at h = 1 (it fell to the 1/1000 floor before), and the result still keeps
-    # the clearance.
-    from improved_astar.smoothing.rk4 import repulsion_floors
-
-    prm = RK4Params()
-    np.testing.assert_allclose(repulsion_floors(np.array([0.5, 0.2, 0.01]), 4, prm),
-                               [0.5, 0.2, 0.05, 0.05])
-    np.testing.assert_allclose(repulsion_floors(None, 3, prm), [0.05] * 3)
-    for grid, path in _random_problems(7, 4)[:2]:  # basic and improved A*
-        out, rep = smooth_rk4(path, grid)
-        assert rep.min_step == 1.0 and rep.converged
-        assert shapely_segment_clearances(out, grid).min() >= 0.5 - 1e-9
-        _, paper = smooth_rk4(path, grid, "paper")
-        assert paper.min_step < 0.5  # without the constraint the wall is felt
+    homes = {rk4_params: ("MAX_ITERATIONS", "MAX_PATH_POINTS", "PARAMETER_RANGES", "PRESETS",
+                          "RK4Params", "Repulsion", "as_params"),
+             rk4_report: ("RK4Report",),
+             clearance: ("PROJECTION_SWEEPS", "STEP_SLACK", "FINAL_SLACK", "clearance_targets",
+                         "repulsion_floors")}
+    for home, names in homes.items():
+        for name in names:
+            assert getattr(rk4, name) is getattr(home, name), name
+    assert set(rk4.__all__) >= {n for names in homes.values() for n in names} - {
+        "STEP_SLACK", "FINAL_SLACK", "repulsion_floors"}  # not in __all__ before either
+    assert rk4.repair_path is repair.repair_path

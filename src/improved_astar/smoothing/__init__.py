@@ -1,10 +1,12 @@
 """Path smoothing: the RK4 force field of the paper (eq. 6-9) and the exact obstacle
 geometry it and the metrics rely on.
 
-:mod:`.rk4` (:func:`smooth_rk4`, :class:`RK4Params` and its :data:`PRESETS`,
-:class:`RK4Report`) integrates under the clearance constraint and repairs; :mod:`.checkers`
-says what it asks of the world; :mod:`.distance` gives exact distances and continuous path
-checks on a grid. The OMPL simplifier stage built on it is
+:mod:`.rk4` (:func:`smooth_rk4`) integrates eq. 6-9 under the clearance constraint and
+repairs; :mod:`.rk4_params` declares its parameters (:class:`RK4Params` and its
+:data:`PRESETS`), :mod:`.rk4_report` what it reports (:class:`RK4Report`), :mod:`.clearance`
+the constraint (the targets, eq. 9 held at them), :mod:`.repair` the guarantee after the
+iterations; :mod:`.checkers` says what it asks of the world; :mod:`.distance` gives exact
+distances and continuous path checks on a grid. The OMPL simplifier stage built on it is
 :mod:`improved_astar.ompl.rk4_stage`.
 """
 

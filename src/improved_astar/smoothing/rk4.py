@@ -25,99 +25,13 @@ already (they run half a cell from the walls they follow) and pushes them off th
 which costs the length the springs gained (``r = 0.75``, summed, on 20 of these maps: 2.0 %
 shorter instead of 3.1 %, mean clearance +0.03 cells).
 
-The clearance constraint (``min_clearance = c``, :func:`smooth_rk4`): segment ``i`` of the
-result is at least ``min(c, e_i)`` from the obstacles, ``e_i`` the clearance of segment ``i``
-of the (resampled) input, as a continuous segment: never closer than ``c`` except where the
-input already is, and there never closer than the input. Default ``c``: the input's own
-clearance (its minimum), so a grid path keeps 0.5 cells; ``0`` switches it off (the paper's
-behaviour, a shorter and tighter path). It is part of the integration: after every RK4 step
-each segment closer than its target is pushed out along the normal from its nearest obstacle
-point, and a segment that pushes cannot settle (two constraints meeting exactly, e.g. a gap
-exactly ``2 c`` wide) has its step there shortened (its end points pulled toward the points
-before the step, which met the constraint): see
-:func:`improved_astar._kernels.rk4.project_clearance`. Below its target a point is the
-projection's business, so there eq. 9 is held at its value at the target
-(:func:`repulsion_floors`): otherwise the RK4 stages, which are not projected, run into a
-stiff wall inside the constraint and collapse the step (to its 1/1000 floor on grid paths:
-20 ms a 20 x 20 path instead of 2.8 ms, for paths 3.2 % shorter instead of 3.1 %). On a grid
-this is exact (distances to the squares, map border included; "at least" to 1e-9 cells of
-float round-off); through
-another checker it needs ``segments_clearance`` and ``project``
-(:class:`~improved_astar.smoothing.checkers.PathChecker`).
-
-Presets (:data:`PRESETS`): ``default`` is :class:`RK4Params` as declared (the constraint on,
-``min_clearance=None``); ``paper`` is eq. 6-9 as the paper writes them and the reproduction
-runs them (``min_clearance=0``). Both share the paper's gains and the choices below.
-
-The choices the paper leaves open, each a parameter of :func:`smooth_rk4`:
-
-``spacing = 1.0`` (cells)
-    Every input segment longer than this is split into equal pieces before smoothing (input
-    vertices are kept). Why: eq. 8 acts between neighbours, so its strength depends on the
-    point spacing (the smoothing length is about ``spacing * sqrt(beta / alpha)``, 1.7 cells
-    with the defaults). One cell is the density of the A* paths the paper smooths, and a
-    path whose long segments were left sparse (e.g. after ``reduceVertices``) would let the
-    springs pull chords through obstacles. Splitting only adds points on the input, so the
-    resampled input is exactly as valid as the input: it is the fallback of the repair.
-``radius = 0.5`` (cells), the detection radius ``r``
-    Half the narrowest gap between two obstacle squares that do not touch (one cell). With
-    the nearest obstacle (below) the repulsion's direction flips on the centre line of a
-    corridor; with ``r <= 0.5`` the force is already zero there and points settle, with a
-    larger ``r`` they chatter from wall to wall (with ``r = 1`` and no constraint paths got
-    longer and never converged; ``r = 0.6`` with the constraint: 2.8 % shorter instead of
-    3.1 % on 20 of the maps above, mean clearance +0.01 cells). Grid
-    paths run through cell centres, half a cell from the walls they follow, so they start
-    with no repulsion; it acts where the springs pull the path toward an obstacle, which is
-    the role the paper gives it (keep the path out). ``repulsion="sum"`` allows a larger
-    ``r`` (see below).
-``step = 1.0``, the RK4 step ``h``
-    The largest round step inside RK4's stability interval (about ``-2.78 < h*lambda < 0``)
-    for the paper's spring terms: their stiffest mode is ``alpha + 4 beta = 1.3``. With
-    ``h = 1``, 100 iterations integrate to ``t = 100``, well past the slowest relaxation time
-    ``1 / alpha = 10``. The repulsion is much stiffer near obstacles (the slope of eq. 9 grows
-    like ``3 gamma / d**4``), so each iteration uses ``h = min(step, 2.5 / L)`` with ``L`` the
-    largest stiffness bound over the points (springs plus ``gamma * |d/dd eq. 9|``), and is
-    redone with a smaller ``h`` when the RK4 stages reach stiffer places than the start. One
-    ``h`` for all points, as eq. 6 is written; a fixed ``h = 1`` makes points next to walls
-    oscillate and blow up. (Near obstacles ``h`` is typically 0.1-0.2, so 100 iterations may
-    end before ``threshold`` is met: ``report.converged`` says so.)
-``threshold = 0.01`` and what "change" measures
-    ``change`` = the largest displacement of any point in one iteration (after the
-    constraint's projection: a step it undoes is no change), in cells, scaled by
-    ``step / h_used`` when the step was reduced (i.e. ``step`` times the largest point
-    velocity), so a smaller step cannot fake convergence. Iteration stops when
-    ``change < threshold`` or after ``max_iterations = 100``.
-``fix_endpoints = True``
-    Start and goal are not moved (a planner's path must still connect them). With ``False``
-    the end points feel attraction and repulsion (they have no second neighbour for eq. 8).
-``min_distance = 0.05`` (cells)
-    Eq. 9 tends to infinity as ``d -> 0``; ``d`` is floored at this value so the ODE stays
-    finite for a point that an RK4 stage carries into an obstacle (its direction then comes
-    from the signed distance, pointing out of the obstacle). The step never drops below
-    ``step / 1000`` (bounded work); a point that close is left to the repair.
-The sum over obstacles in eq. 9 (``repulsion``)
-    ``"nearest"`` (default): on a grid the blocked squares form one obstacle set and ``d``,
-    ``d_vec`` are its exact distance and direction (:mod:`improved_astar.smoothing.distance`).
-    ``"sum"``: eq. 9 summed over every blocked cell's square closer than ``r`` (the compiled
-    loop for ``r <= 1``): the two walls of a corridor cancel on its centre line, so larger
-    radii settle, but one straight wall counts once or twice depending on where the point is
-    along it (twice where the foot of the perpendicular is near a cell boundary). At
-    ``r = 0.5`` the two gave nearly the same paths on the 100 maps above (no point more than
-    0.007 cells apart). In a polygon world
-    (:class:`~improved_astar.ompl.rk4_stage.SpaceInformationChecker` with ``world=``) it is
-    the nearest polygon, from exact 2-D distances (shapely; python-fcl's GJK distances are
-    unreliable, see :mod:`improved_astar.ompl.collision`).
-
-The guarantee (after the iterations): the paper corrects points inside obstacles by linear
-interpolation between their valid neighbours; this is done first. Then every segment is
-checked as a continuous curve (exactly on a grid, through the validity checker at a fine
-resolution otherwise), and against its clearance target. On each stretch that still fails
-the points are pulled back toward the (resampled) input,
-``P = P_in + lam * (P_smoothed - P_in)`` with ``lam`` halved round by round (and tapered
-over a few neighbours to avoid kinks) until it passes; ``lam = 0`` is the input itself, so
-the result is never less valid than the input. End points are kept. With the constraint in
-the integration the clearance part of this is a safety net (``report.clearance_repairs``:
-0 on the 100 maps above).
+Where the rest lives: the parameters, each default and why, their ranges and presets in
+:mod:`improved_astar.smoothing.rk4_params`; the clearance constraint (its targets, and eq. 9
+held at them) in :mod:`improved_astar.smoothing.clearance`; the guarantee after the
+iterations (the repair toward the input) in :mod:`improved_astar.smoothing.repair`; the report
+in :mod:`improved_astar.smoothing.rk4_report`. This module integrates eq. 6-9 with the step
+control and runs the whole smoother (:func:`smooth_rk4`: resampling, integration, repair);
+every name of those modules that was defined here before is importable from here too.
 
 Speed: when the checker's ``repulsion_grid`` is a grid (a :class:`GridMap`, or the OMPL
 stage with a grid) and ``radius <= 1``, the iterations run as one compiled loop
@@ -129,18 +43,32 @@ without it (the ``paper`` preset; the projection runs after every step).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.ndimage import grey_erosion
 
 from .._enum import Option, choice
 from ..errors import ParameterError, PlanningError
 from ..maps import GridMap
 from .checkers import GridChecker, PathChecker
+from .clearance import FINAL_SLACK as FINAL_SLACK  # importable from here, as before
+from .clearance import PROJECTION_SWEEPS, clearance_targets, repulsion_floors
+from .clearance import STEP_SLACK as STEP_SLACK
+from .repair import repair_path
+from .rk4_params import (
+    MAX_ITERATIONS,
+    MAX_PATH_POINTS,
+    MIN_STEP_FRACTION,
+    PARAMETER_RANGES,
+    PRESETS,
+    RK4_LIMIT,
+    RK4_STABLE,
+    Repulsion,
+    RK4Params,
+    as_params,
+)
+from .rk4_report import RK4Report
 
 __all__ = [
     "MAX_ITERATIONS",
@@ -161,199 +89,6 @@ __all__ = [
     "smooth_rk4",
 ]
 
-# RK4's stability interval on the negative real axis ends near -2.785; aim at 2.5, accept
-# up to 2.75 when the stages turn out stiffer than the start.
-_RK4_STABLE = 2.5
-_RK4_LIMIT = 2.75
-# The step is never reduced below this fraction of ``step`` (bounded work per iteration).
-_MIN_STEP_FRACTION = 1e-3
-# lam below this becomes 0 (the stretch is put back on the input path).
-_LAM_FLOOR = 1.0 / 32.0
-# Repair rounds before giving up on blending and reverting every unresolved stretch.
-_MAX_REPAIR_ROUNDS = 40
-# A segment meets its clearance target when within this of it (the exact distances of the
-# input that set the targets are computed the same way, so the input always passes).
-_CLEARANCE_EPS = 1e-9
-
-#: The most iterations one call may run (a thousand times the paper's 100; each costs time
-#: in proportion to the points).
-MAX_ITERATIONS = 100_000
-#: The most points a path may have after resampling (time and memory grow with them).
-MAX_PATH_POINTS = 1_000_000
-#: The valid range of each real parameter of :class:`RK4Params`: ``(low, high, low
-#: included, high included)``. The bounds keep every force and stiffness of eq. 7-9 finite
-#: (gains up to 1e3 with ``d >= min_distance >= 1e-6``); besides, the springs must be stable
-#: at the smallest step: ``step * (alpha + 4 beta) <= 2500``.
-PARAMETER_RANGES: dict[str, tuple[float, float, bool, bool]] = {
-    "alpha": (0.0, 1e3, True, True),
-    "beta": (0.0, 1e3, True, True),
-    "gamma": (0.0, 1e3, True, True),
-    "radius": (0.0, 1e3, False, True),
-    "step": (0.0, 1e3, False, True),
-    "threshold": (0.0, 1e3, True, True),
-    "spacing": (0.0, math.inf, False, True),
-    "min_distance": (1e-6, 1e3, True, False),
-    "min_clearance": (0.0, 1e3, True, True),
-}
-#: Passes of pushes of the projection after each RK4 step (a push away from one obstacle can
-#: bring a segment closer to another); what they leave is pulled toward the input (see
-#: :func:`improved_astar._kernels.rk4.project_clearance`).
-#: Inside the iterations the projection counts a segment as meeting its target within
-#: ``STEP_SLACK`` (cells) of it: where two constraints meet exactly (a gap exactly as wide as
-#: the target) pushes converge only geometrically, and a step short by less is not worth
-#: undoing. After the last step one exact projection (``FINAL_SLACK``; the repair's check
-#: accepts 1e-9) settles those with pulls toward the input.
-STEP_SLACK = 1e-10
-FINAL_SLACK = 1e-10
-PROJECTION_SWEEPS = 64
-
-
-class Repulsion(Option):
-    """How eq. 9 meets the obstacles: ``sum`` over every obstacle (on a grid: every blocked
-    cell's square) closer than ``r``, the sum sign of eq. 9 (forces from the two walls of a
-    corridor cancel on its centre line), or only the ``nearest`` obstacle point (the union
-    of the squares as one obstacle; its direction flips on a corridor's centre line)."""
-
-    SUM = "sum"
-    NEAREST = "nearest"
-
-
-# -- the parameters ------------------------------------------------------------------------
-@dataclass(frozen=True)
-class RK4Params:
-    """The smoother's parameters, validated on construction (each default and why: the
-    module documentation). Lengths are in the path's units (cells on a grid).
-
-    Attributes
-    ----------
-    alpha, beta, gamma : float
-        Eq. 7, 8, 9 gains (in [0, 1e3]; the paper's 0.1, 0.3, 0.6).
-    radius : float
-        Detection radius ``r`` of eq. 9 (in (0, 1e3]).
-    step : float
-        RK4 step ``h`` (in (0, 1e3]), reduced where the repulsion is stiff; the springs must
-        be stable at its smallest value, ``step * (alpha + 4 beta) <= 2500``.
-    max_iterations : int
-        Iteration limit (in [0, :data:`MAX_ITERATIONS`]).
-    threshold : float
-        Convergence: stop when the change is below it (in [0, 1e3]).
-    spacing : float
-        Resampling: longer input segments are split (> 0; ``inf``: no resampling); the
-        resampled path may have at most :data:`MAX_PATH_POINTS` points.
-    fix_endpoints : bool
-        Keep start and goal in place.
-    min_distance : float
-        Floor of ``d`` in eq. 9 (in [1e-6, ``radius``)).
-    repulsion : Repulsion or str
-        ``"sum"`` (eq. 9 summed over the obstacles within ``radius``) or ``"nearest"`` (the
-        nearest obstacle point only), see :class:`Repulsion`.
-    min_clearance : float or None
-        The clearance constraint (in [0, 1e3], path units; see :func:`smooth_rk4`): no
-        segment of the result comes closer than this to an obstacle, except where the
-        input itself is closer, and there it is not closer than the input. ``None``
-        (default): the input's own clearance (its minimum over the whole path); ``0``: no
-        constraint.
-
-    :data:`PRESETS` holds ``"default"`` (these values) and ``"paper"`` (eq. 6-9 as the
-    reproduction runs them); ``RK4Params.preset("paper")``.
-
-    The ranges are :data:`PARAMETER_RANGES`; a value outside raises
-    :class:`~improved_astar.errors.ParameterError` naming the parameter and its range.
-
-    Examples
-    --------
-    >>> RK4Params(gamma=0.0).replace(beta=0.5).beta
-    0.5
-    """
-
-    alpha: float = 0.1
-    beta: float = 0.3
-    gamma: float = 0.6
-    radius: float = 0.5
-    step: float = 1.0
-    max_iterations: int = 100
-    threshold: float = 0.01
-    spacing: float = 1.0
-    fix_endpoints: bool = True
-    min_distance: float = 0.05
-    repulsion: Repulsion = Repulsion.NEAREST
-    min_clearance: float | None = None
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "repulsion", choice(Repulsion, self.repulsion, "repulsion"))
-        for name, (low, high, low_in, high_in) in PARAMETER_RANGES.items():
-            v = getattr(self, name)
-            if name == "min_clearance" and v is None:
-                continue
-            inside = _is_number(v) and not math.isnan(v) and (
-                (low <= v if low_in else low < v) and (v <= high if high_in else v < high))
-            if not inside:
-                interval = f"{'[' if low_in else '('}{low:g}, {high:g}{']' if high_in else ')'}"
-                hint = " (inf: no resampling)" if name == "spacing" else ""
-                raise ParameterError(f"{name} must be a number in {interval}{hint}, got {v!r}")
-        if self.min_distance >= self.radius:
-            raise ParameterError(f"min_distance ({self.min_distance}) must be < radius "
-                                 f"({self.radius})")
-        stiffest = _RK4_STABLE / _MIN_STEP_FRACTION
-        if self.step * (self.alpha + 4.0 * self.beta) > stiffest:
-            raise ParameterError(
-                f"step * (alpha + 4 beta) = {self.step * (self.alpha + 4.0 * self.beta):g} must "
-                f"be <= {stiffest:g}: the springs would be unstable even at the smallest step")
-        mi = self.max_iterations
-        if (isinstance(mi, bool) or not isinstance(mi, int | np.integer)
-                or not 0 <= mi <= MAX_ITERATIONS):
-            raise ParameterError(f"max_iterations must be an integer in [0, {MAX_ITERATIONS}], "
-                                 f"got {mi!r}")
-        if not isinstance(self.fix_endpoints, bool | np.bool_):
-            raise ParameterError(f"fix_endpoints must be True or False, got "
-                                 f"{self.fix_endpoints!r}")
-
-    def replace(self, **changes) -> RK4Params:
-        """A copy with ``changes`` (validated); an unknown name raises ``TypeError``, as an
-        unknown keyword argument does."""
-        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
-        if unknown:
-            raise TypeError(f"unknown RK4 parameter(s) {sorted(unknown)}; valid: "
-                                 f"{sorted(f.name for f in dataclasses.fields(self))}")
-        return dataclasses.replace(self, **changes)
-
-    @classmethod
-    def preset(cls, name: str) -> RK4Params:
-        """The preset called ``name`` (:data:`PRESETS`); an unknown name raises
-        :class:`~improved_astar.errors.ParameterError` listing them."""
-        try:
-            return PRESETS[name]
-        except (KeyError, TypeError):
-            raise ParameterError(f"unknown RK4 preset {name!r}; presets: "
-                                 f"{', '.join(PRESETS)}") from None
-
-
-def as_params(params: RK4Params | str | None) -> RK4Params:
-    """``params`` as :class:`RK4Params`: itself, a preset by name, or the defaults."""
-    if params is None:
-        return RK4Params()
-    if isinstance(params, str):
-        return RK4Params.preset(params)
-    if not isinstance(params, RK4Params):
-        raise ParameterError(f"params must be RK4Params or a preset name "
-                             f"({', '.join(PRESETS)}), got {type(params).__name__}")
-    return params
-
-
-def _is_number(v) -> bool:
-    return isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool)
-
-
-#: Named parameter sets. ``default``: :class:`RK4Params` as declared (the clearance-aware
-#: smoother). ``paper``: eq. 6-9 literally as the reproduction runs them: the paper's gains,
-#: iterations and threshold, the repulsion from the nearest obstacle with ``r = 0.5`` (a grid
-#: path, half a cell from the walls it follows, starts outside it), no clearance constraint
-#: (only the paper's correction of points inside obstacles, and our continuous repair).
-PRESETS: dict[str, RK4Params] = {
-    "default": RK4Params(),
-    "paper": RK4Params(radius=0.5, repulsion=Repulsion.NEAREST, min_clearance=0.0),
-}
-
 
 class InvalidInput(Option):
     """What the smoother does with an input path that is not valid itself: ``raise``
@@ -363,47 +98,6 @@ class InvalidInput(Option):
     RAISE = "raise"
     PASSTHROUGH = "passthrough"
     SMOOTH = "smooth"
-
-
-# -- the report --------------------------------------------------------------------------
-@dataclass
-class RK4Report:
-    """What :func:`smooth_rk4` did.
-
-    ``iterations``: RK4 iterations run; ``final_change``: the last iteration's change (see the
-    module doc); ``converged``: ``final_change < threshold``; ``input_points`` / ``points``:
-    before and after resampling; ``interpolated``: points inside obstacles replaced by linear
-    interpolation (the paper's correction); ``pulled_back``: points moved part of the way
-    back toward the input to repair a stretch; ``reverted``: points put back on the input;
-    ``repair_rounds``: validity rounds needed; ``valid``: the output passed the continuous
-    check; ``input_valid``: the input passed it (``None``: not fully checked, which
-    ``invalid_input="smooth"`` does only where needed); ``min_step``: the smallest RK4 step used;
-    ``passthrough``: why the input was returned unchanged, or ``None``; ``blend``: each
-    output point's final ``lam`` (1 = as smoothed, 0 = on the input); ``min_clearance``:
-    the smallest clearance target of the constraint (0: none), in the checker's clearance
-    units; ``clearance_repairs``: segments the integration left short of their target, which
-    the repair pulled back toward the input.
-    """
-
-    iterations: int = 0
-    final_change: float = 0.0
-    converged: bool = False
-    input_points: int = 0
-    points: int = 0
-    interpolated: int = 0
-    pulled_back: int = 0
-    reverted: int = 0
-    repair_rounds: int = 0
-    valid: bool = True
-    min_step: float = math.nan
-    passthrough: str | None = None
-    input_valid: bool | None = True
-    min_clearance: float = 0.0
-    clearance_repairs: int = 0
-    time_s: float = 0.0
-    change_history: list[float] = field(default_factory=list, repr=False)
-    step_history: list[float] = field(default_factory=list, repr=False)
-    blend: np.ndarray | None = field(default=None, repr=False)
 
 
 # -- the forces ----------------------------------------------------------------------------
@@ -607,49 +301,6 @@ def smooth_rk4(
     return (raw.copy() if report.passthrough else p), report
 
 
-def clearance_targets(p0: np.ndarray, world: PathChecker, params: RK4Params,
-                      input_ok: np.ndarray | None = None) -> np.ndarray | None:
-    """Each segment's clearance target ``(M - 1,)`` in the checker's clearance units,
-    ``min(c, e_i)`` (see :func:`smooth_rk4`), or None when there is no constraint (``c = 0``,
-    or a checker without ``segments_clearance``). Segments known invalid get 0."""
-    c = params.min_clearance
-    measure = getattr(world, "segments_clearance", None)
-    if c == 0 or measure is None:
-        return None
-    m = len(p0)
-    # Only distances up to the target matter (a search radius, not the whole map). For the
-    # input's own clearance, its minimum: no segment is farther than its end points, so the
-    # smallest point distance bounds it.
-    limit = float(c) if c is not None else math.inf
-    bound = getattr(world, "points_clearance_bound", None)
-    if c is None and bound is not None:
-        limit = float(bound(p0))
-    clear = np.asarray(measure(p0, np.zeros(m), np.arange(m - 1), limit), float)
-    if input_ok is not None:
-        clear = np.where(input_ok == 0, 0.0, clear)
-    if c is None:  # the input's own clearance: the smallest (exact, it is below the bound)
-        limit = float(clear.min())
-        if not math.isfinite(limit) or limit <= 0:
-            return None
-    targets = np.minimum(clear, limit)
-    return targets if np.any(targets > 0) else None
-
-
-def repulsion_floors(targets: np.ndarray | None, m: int, params: RK4Params) -> np.ndarray:
-    """Each point's floor of ``d`` in eq. 9 ``(m,)``: ``min_distance``, and under the
-    clearance constraint the smaller target of the point's two segments (path units). Below
-    its target a point is the projection's business: eq. 9 there would only be a stiff wall
-    inside the constraint that the RK4 stages run into, collapsing the step (to the 1/1000
-    floor on grid paths) without moving the result. With ``r`` at or below the target
-    (the default ``r = 0.5`` and a grid path's 0.5) the repulsion is then off there."""
-    floors = np.full(m, float(params.min_distance))
-    if targets is not None:
-        vertex = np.minimum(np.concatenate([[targets[0]], targets]),
-                            np.concatenate([targets, [targets[-1]]]))
-        floors = np.maximum(floors, vertex)
-    return floors
-
-
 def smooth_resampled(p0: np.ndarray, world: PathChecker, params: RK4Params,
                      invalid_input: InvalidInput, report: RK4Report) -> np.ndarray:
     """The smoother after resampling: input check, RK4 iterations and repair on ``p0``
@@ -681,7 +332,7 @@ def smooth_resampled(p0: np.ndarray, world: PathChecker, params: RK4Params,
         frame = targets if convert is None else convert(p0, targets)
         report.min_clearance = float(targets.min())
     p = _integrate(p0, world, params, report, frame)
-    return _repair(p, p0, input_ok, world, report, params.fix_endpoints, targets)
+    return repair_path(p, p0, input_ok, world, report, params.fix_endpoints, targets)
 
 
 def _integrate(p0, world, params: RK4Params, report, targets=None) -> np.ndarray:
@@ -706,7 +357,7 @@ def _integrate_compiled(p0, grid: GridChecker, params: RK4Params, report,
         float(params.alpha), float(params.beta), float(params.gamma), float(params.radius),
         repulsion_floors(targets, len(p0), params), step, int(params.max_iterations),
         float(params.threshold),
-        bool(params.fix_endpoints), _RK4_STABLE, _RK4_LIMIT, step * _MIN_STEP_FRACTION,
+        bool(params.fix_endpoints), RK4_STABLE, RK4_LIMIT, step * MIN_STEP_FRACTION,
         params.repulsion is Repulsion.SUM, tg, PROJECTION_SWEEPS)
     if diverged:
         raise FloatingPointError("RK4 integration diverged; lower step or gamma")
@@ -741,11 +392,11 @@ def integrate_reference(p0: np.ndarray, world: PathChecker, params: RK4Params,
 
     def allowed(stiff: np.ndarray) -> float:
         """Largest stable step for the whole path (one h for all points: eq. 6 as written)."""
-        return float(np.clip(_RK4_STABLE / stiff.max(), floor, step))
+        return float(np.clip(RK4_STABLE / stiff.max(), floor, step))
 
     p = p0.copy()
     min_step = math.inf
-    floor = step * _MIN_STEP_FRACTION
+    floor = step * MIN_STEP_FRACTION
     for it in range(max_iterations):
         k1, stiff1 = force(p)
         h = allowed(stiff1)
@@ -757,9 +408,9 @@ def integrate_reference(p0: np.ndarray, world: PathChecker, params: RK4Params,
             k3, s3 = force(p + 0.5 * h * k2)
             k4, s4 = force(p + h * k3)
             worst = float(max(s2.max(), s3.max(), s4.max()))
-            if h * worst <= _RK4_LIMIT or h <= floor:
+            if h * worst <= RK4_LIMIT or h <= floor:
                 break
-            h = max(_RK4_STABLE / worst, floor)
+            h = max(RK4_STABLE / worst, floor)
         before = p
         p = p + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if not np.all(np.isfinite(p)):
@@ -782,85 +433,6 @@ def integrate_reference(p0: np.ndarray, world: PathChecker, params: RK4Params,
     return p
 
 
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """Maximal runs ``[start, stop)`` of True in a 1-D bool array."""
-    padded = np.concatenate([[False], mask, [False]])
-    edges = np.flatnonzero(np.diff(padded.astype(np.int8)))
-    return list(zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True))
-
-
-def _repair(p, p0, input_ok, world, report, fixed, targets=None) -> np.ndarray:
-    m = len(p)
-    if fixed:  # exactly, not to round-off
-        p[0], p[-1] = p0[0], p0[-1]
-    # 1. The paper's correction: points inside obstacles -> linear interpolation between the
-    #    nearest valid points, by the input's arc length.
-    bad = ~world.points_valid(p)
-    bad[[0, -1]] = False  # end points are valid input points (or fixed)
-    if bad.any():
-        s0 = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p0, axis=0).T))])
-        for a, b in _runs(bad):
-            lo, hi = a - 1, b
-            t = (s0[a:b] - s0[lo]) / max(s0[hi] - s0[lo], 1e-300)
-            p[a:b] = p[lo] + t[:, None] * (p[hi] - p[lo])
-        report.interpolated = int(bad.sum())
-    # 2. Continuous check (validity, and the clearance targets); pull failing stretches back
-    #    toward the input until they pass. The input passes by construction (its own
-    #    clearance bounds each target), so this ends.
-    smoothed = p.copy()
-    lam = np.ones(m)
-    taper = 3
-    cone = -np.abs(np.arange(-taper, taper + 1)) / (taper + 1.0)
-    check = np.arange(m - 1)
-    seg_ok = np.ones(m - 1, bool)
-    clear_ok = np.ones(m - 1, bool)
-    constrained = (np.zeros(m - 1, bool) if targets is None else targets > 0)
-    rounds = 0
-    while True:
-        current = p0 + lam[:, None] * (smoothed - p0)
-        seg_ok[check] = world.segments_valid(current, lam, check)
-        need = check[constrained[check] & seg_ok[check]]
-        if len(need):
-            got = world.segments_clearance(current, lam, need, float(targets[need].max()))
-            ok = np.asarray(got) >= targets[need] - _CLEARANCE_EPS
-            if rounds == 0:
-                report.clearance_repairs = int(np.count_nonzero(~ok))
-            clear_ok[need] = ok
-        clear_ok[check[~seg_ok[check]]] = True  # invalid: repaired as such
-        # Acceptable: valid, or exactly an (invalid) input segment - never worse than it.
-        on_input = (lam[:-1] == 0) & (lam[1:] == 0)
-        unknown = np.flatnonzero(~seg_ok & on_input & (input_ok < 0))
-        if len(unknown):
-            input_ok[unknown] = world.segments_valid(p0, np.zeros(m), unknown)
-        bad_seg = np.flatnonzero((~seg_ok & ~(on_input & (input_ok == 0)))
-                                 | (~clear_ok & ~on_input))
-        if len(bad_seg) == 0:
-            break
-        rounds += 1
-        target = lam.copy()
-        ends = np.unique(np.concatenate([bad_seg, bad_seg + 1]))
-        if rounds > _MAX_REPAIR_ROUNDS:
-            target[ends] = 0.0
-        else:
-            target[ends] *= 0.5
-        target[target < _LAM_FLOOR] = 0.0
-        # Taper: no point may keep more than its neighbour's lam plus a ramp (no kinks).
-        new_lam = np.minimum(lam, grey_erosion(target, structure=cone, mode="nearest"))
-        new_lam[new_lam < _LAM_FLOOR] = 0.0
-        changed = np.flatnonzero(new_lam != lam)
-        lam = new_lam
-        check = np.unique(np.clip(np.concatenate([changed - 1, changed]), 0, m - 2))
-    report.repair_rounds = rounds
-    moved = np.any(smoothed != p0, axis=1)
-    report.pulled_back = int(np.sum((lam > 0) & (lam < 1) & moved))
-    report.reverted = int(np.sum((lam == 0) & moved))
-    report.valid = bool(seg_ok.all())
-    if report.input_valid is None and np.any(input_ok == 0):
-        report.input_valid = False
-    report.blend = lam
-    return p0 + lam[:, None] * (smoothed - p0)
-
-
 def _check_path(path) -> np.ndarray:
     p = np.array(path, dtype=float, copy=True)
     if p.ndim != 2 or p.shape[1] != 2:
@@ -870,5 +442,3 @@ def _check_path(path) -> np.ndarray:
     if not np.all(np.isfinite(p)):
         raise ParameterError("path contains NaN or infinite coordinates")
     return p
-
-
