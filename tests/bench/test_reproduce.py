@@ -1,42 +1,18 @@
-"""reproduce on a handful of maps: every table, claim and figure is produced, and every number
-of Table 1, of numbers.json and of the README's section comes from the runs."""
+"""reproduce on a handful of maps: every table, claim and figure is produced, and numbers.json
+and the README's section are what the report says (the tables themselves: test_paper_tables.py,
+the k sweep: test_ksweep.py, the README's block: test_readme_section.py)."""
 
 import json
-import math
 
 import pytest
 
-from improved_astar.bench.configs import load_planners
-from improved_astar.bench.engines import InProcessEngine
-from improved_astar.bench.problems import load_problem
-from improved_astar.bench.reproduce import (
-    BASELINES,
-    KS,
-    PAPER_TABLE1,
-    PAPER_TABLE2,
-    README_BEGIN,
-    README_END,
-    readme_block,
-    readme_section,
-    reproduce,
-    update_readme,
-)
-from improved_astar.metrics import inflection_points
-from improved_astar.search.plan import plan
-from tests.bench.conftest import PLANNERS, REPO
-
-
-@pytest.fixture(scope="module")
-def report(tmp_path_factory):
-    out = tmp_path_factory.mktemp("reproduce")
-    text = reproduce(out, InProcessEngine(), maps=2, comparator_maps=1, runs=1,
-                     time_limit=0.05, progress=False, config_dir=PLANNERS)
-    return out, text
+from improved_astar.bench.readme_section import readme_section
+from improved_astar.bench.reproduce import PAPER_TABLE1
 
 
 @pytest.mark.slow
-def test_report_has_every_table_and_claim(report):
-    out, text = report
+def test_report_has_every_table_and_claim(reproduction):
+    out, text = reproduction
     assert (out / "report.md").read_text() == text
     for heading in ("## Table 1", "## Table 2", "## Random 20 x 20 maps", "## The k sweep",
                     "## Theta*, RRT*, PRM", "## Claims"):
@@ -51,53 +27,8 @@ def test_report_has_every_table_and_claim(report):
         assert (out / name).stat().st_size > 10_000
 
 
-def _cells(row: str) -> list[str]:
-    return [c.strip() for c in row.strip().strip("|").split("|")]
-
-
-def test_table1_is_the_searches_on_the_map(report):
-    """Every length, node count and inflection count of Table 1 is plan() on paper:random30
-    with the planner's own configuration; nodes in the paper's convention (without start and
-    goal) and ours (with both)."""
-    _, text = report
-    p = load_problem("paper:random30")
-    configs = {c.name: c.params for c in load_planners(PLANNERS)}
-
-    def ours(name):
-        r = plan(p.grid, p.start, p.goal, **configs[name])
-        return f"{r.length:.2f}", len(r.cells) - 2, len(r.cells), inflection_points(r.path)
-
-    section = text.split("## Table 1")[1].split("## Table 2")[0]
-    table = next(b for b in section.split("\n\n") if b.startswith("| k | length"))
-    rows = {_cells(line)[0]: _cells(line) for line in table.splitlines()[2:]}
-    assert "the first of 20000 seeds tried" in section and "k > 0 were not used" in section
-    for k in KS:
-        cells = rows[f"{k:g}"]
-        pp, ee = ours(f"improved_k{k:g}_paper"), ours(f"improved_k{k:g}_exact")
-        assert cells[2] == f"{pp[0]} / {ee[0]}"
-        assert cells[4] == f"{pp[1]} / {ee[1]} [{pp[2]} / {ee[2]}]"
-        assert cells[6] == f"{pp[3]} / {ee[3]}"
-    for name, label in BASELINES.items():
-        cells = rows[label]
-        b = ours(name)
-        assert cells[2] == b[0] and cells[4] == f"{b[1]} [{b[2]}]" and cells[6] == str(b[3])
-
-
-def test_the_map_gives_the_papers_k0_row_in_table1(report):
-    """The seed rule, seen through the reproduction: every k = 0 entry is the paper's."""
-    _, text = report
-    numbers = json.loads((report[0] / "numbers.json").read_text())
-    length, nodes, infl, _ = PAPER_TABLE1[0]
-    for name in (*BASELINES, "improved_k0_paper", "improved_k0_exact"):
-        row = numbers["table1"]["ours"][name]
-        assert (round(row["length"], 2), row["nodes_paper"], row["inflection_points"]) == (
-            length, nodes, infl)
-        assert row["nodes"] == nodes + 2
-    assert numbers["run"]["random30_seed"] is not None
-
-
-def test_the_numbers_and_the_readme_section_are_the_report(report):
-    out, text = report
+def test_the_numbers_and_the_readme_section_are_the_report(reproduction):
+    out, text = reproduction
     numbers = json.loads((out / "numbers.json").read_text())
     assert (out / "readme_section.md").read_text() == readme_section(numbers)
     t1 = numbers["table1"]["ours"]
@@ -113,43 +44,22 @@ def test_the_numbers_and_the_readme_section_are_the_report(report):
         paper_change = PAPER_TABLE1[float(k)][0 if field == "length" else 2] - PAPER_TABLE1[0][
             0 if field == "length" else 2]
         assert (paper_dir == words[1]) == (abs(paper_change) < 0.005)
-    for dens, planners in numbers["ksweep"].items():
-        assert set(planners) == {*BASELINES, *(f"improved_k{k:g}_{m}" for k in KS
-                                               for m in ("paper", "exact"))}
-        assert all(e["maps"] == 2 for e in planners.values()), dens
 
 
-def test_table2_basic_lengths_are_the_basic_astar_lengths(report):
-    _, text = report
-    for name in PAPER_TABLE2:
-        p = load_problem(f"paper:{name}")
-        ref = plan(p.grid, p.start, p.goal, method="astar", heuristic="euclidean")
-        row = next(line for line in text.splitlines() if line.startswith(f"| {name} |"))
-        ours_before = float(row.split("|")[3])
-        assert ours_before == pytest.approx(ref.length, abs=0.005)
-        nodes_before = int(row.split("|")[9])
-        assert nodes_before == len(ref.path)
+def test_every_name_of_the_reproduction_stays_importable_from_reproduce():
+    # The experiments, the tables, the k sweep and the README's section have modules of
+    # their own; what was importable from reproduce before still is, and is the same object.
+    from improved_astar.bench import ksweep, paper_experiments, reproduce
+    from improved_astar.bench import readme_section as readme_module
 
-
-def test_update_readme_replaces_only_the_marked_block(report, tmp_path):
-    out, _ = report
-    numbers = json.loads((out / "numbers.json").read_text())
-    readme = tmp_path / "README.md"
-    readme.write_text(f"# x\n\nbefore\n{README_BEGIN}\nold text\n{README_END}\nafter\n")
-    update_readme(readme, numbers, tmp_path / "numbers.json")
-    text = readme.read_text()
-    assert text.startswith("# x\n\nbefore\n") and text.endswith(f"{README_END}\nafter\n")
-    assert "old text" not in text and readme_block(readme) == readme_section(numbers)
-    assert json.loads((tmp_path / "numbers.json").read_text()) == json.loads(
-        json.dumps(numbers))
-    readme.write_text("no markers\n")
-    with pytest.raises(ValueError, match="reproduce:begin"):
-        update_readme(readme, numbers, tmp_path / "numbers.json")
-
-
-def test_the_readme_section_is_the_last_runs_rendering():
-    """README.md's "Where we agree with the paper" is readme_section() of
-    docs/reproduction.json, which `improved-astar reproduce --update-readme` wrote."""
-    numbers = json.loads((REPO / "docs" / "reproduction.json").read_text(encoding="utf-8"))
-    assert readme_block(REPO / "README.md") == readme_section(numbers)
-    assert numbers["run"]["maps"] >= 500 and math.isfinite(numbers["run"]["elapsed_s"])
+    homes = {paper_experiments: ("BASELINES", "COMPARATOR_PIPES", "DENSITIES", "KS",
+                                 "PAPER_TABLE1", "PAPER_TABLE2", "RK4_PIPE",
+                                 "TABLE1_NODES_OMITTED", "Stage", "stages"),
+             ksweep: ("KSWEEP_METRICS", "draw_ksweep", "ksweep_figure", "ksweep_statistics"),
+             readme_module: ("README_BEGIN", "README_END", "readme_block", "readme_section",
+                             "update_readme")}
+    for home, names in homes.items():
+        for name in names:
+            assert getattr(reproduce, name) is getattr(home, name), name
+    assert set(reproduce.__all__) == {n for names in homes.values() for n in names} | {
+        "reproduce"}

@@ -10,7 +10,10 @@ selections, a user's own OMPL problem), :mod:`.jobs`, :mod:`.runner` (one job, i
 the grid searches run as :mod:`improved_astar.ompl.grid_planner`), :mod:`.ompl_log` (log
 splicing and the database), :mod:`.engines`, :mod:`.sweep` (resume, progress, outputs),
 :mod:`.report`, :mod:`.gaps` (the optimality gap against published lengths),
-:mod:`.world_figures` (user worlds without a grid), :mod:`.cli`.
+:mod:`.world_figures` (user worlds without a grid), :mod:`.cli`; the paper's reproduction
+:mod:`.reproduce` (the experiments declared in :mod:`.paper_experiments`, compared in
+:mod:`.paper_tables`, the k sweep over many maps :mod:`.ksweep`, the README's section
+:mod:`.readme_section`).
 """
 
 from .configs import ConfigError, PipelineConfig, PlannerConfig, load_pipelines, load_planners

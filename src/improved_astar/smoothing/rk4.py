@@ -52,7 +52,7 @@ from .._enum import Option, choice
 from ..errors import ParameterError, PlanningError
 from ..maps import GridMap
 from .checkers import GridChecker, PathChecker
-from .clearance import FINAL_SLACK as FINAL_SLACK  # importable from here, as before
+from .clearance import FINAL_SLACK as FINAL_SLACK
 from .clearance import PROJECTION_SWEEPS, clearance_targets, repulsion_floors
 from .clearance import STEP_SLACK as STEP_SLACK
 from .repair import repair_path
@@ -70,6 +70,8 @@ from .rk4_params import (
 )
 from .rk4_report import RK4Report
 
+# A name imported as itself (``X as X``) is only re-exported: importable from here, as
+# before the split.
 __all__ = [
     "MAX_ITERATIONS",
     "MAX_PATH_POINTS",

@@ -19,19 +19,19 @@ __all__ = ["RK4Report"]
 class RK4Report:
     """What :func:`~improved_astar.smoothing.rk4.smooth_rk4` did.
 
-    ``iterations``: RK4 iterations run; ``final_change``: the last iteration's change (see the
-    module doc); ``converged``: ``final_change < threshold``; ``input_points`` / ``points``:
-    before and after resampling; ``interpolated``: points inside obstacles replaced by linear
-    interpolation (the paper's correction); ``pulled_back``: points moved part of the way
-    back toward the input to repair a stretch; ``reverted``: points put back on the input;
-    ``repair_rounds``: validity rounds needed; ``valid``: the output passed the continuous
-    check; ``input_valid``: the input passed it (``None``: not fully checked, which
-    ``invalid_input="smooth"`` does only where needed); ``min_step``: the smallest RK4 step used;
-    ``passthrough``: why the input was returned unchanged, or ``None``; ``blend``: each
-    output point's final ``lam`` (1 = as smoothed, 0 = on the input); ``min_clearance``:
-    the smallest clearance target of the constraint (0: none), in the checker's clearance
-    units; ``clearance_repairs``: segments the integration left short of their target, which
-    the repair pulled back toward the input.
+    ``iterations``: RK4 iterations run; ``final_change``: the last iteration's change (see
+    :mod:`improved_astar.smoothing.rk4_params`); ``converged``: ``final_change < threshold``;
+    ``input_points`` / ``points``: before and after resampling; ``interpolated``: points inside
+    obstacles replaced by linear interpolation (the paper's correction); ``pulled_back``: points
+    moved part of the way back toward the input to repair a stretch; ``reverted``: points put
+    back on the input; ``repair_rounds``: validity rounds needed; ``valid``: the output passed
+    the continuous check; ``input_valid``: the input passed it (``None``: not fully checked,
+    which ``invalid_input="smooth"`` does only where needed); ``min_step``: the smallest RK4
+    step used; ``passthrough``: why the input was returned unchanged, or ``None``; ``blend``:
+    each output point's final ``lam`` (1 = as smoothed, 0 = on the input); ``min_clearance``:
+    the smallest clearance target of the constraint (0: none), in the checker's clearance units;
+    ``clearance_repairs``: segments the integration left short of their target, which the repair
+    pulled back toward the input.
     """
 
     iterations: int = 0
