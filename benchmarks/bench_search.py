@@ -15,7 +15,8 @@ and our ``plan`` validation included) and the median over repeats of time / nano
 (and of time / pyastar2d's time) in the same repeat.
 
 ``plan`` caches the padded free mask per map (and the landmarks, once asked for), and basic
-A* (jump point search; its expansions are jump points) keeps its scratch arrays between calls.
+A* (jump point search; its expansions are jump points) and paper mode keep their scratch
+arrays between calls.
 ``astar (cold)`` times a query on a fresh GridMap object with the scratch arrays released
 first (padding, allocation and first-touch page faults included: a first query in a
 process), ``astar (1st)`` a fresh GridMap with warm scratch (a new map in a running
@@ -74,7 +75,7 @@ sys.path.insert(0, str(REPO / "src"))
 
 from improved_astar.maps import GridMap  # noqa: E402
 from improved_astar.search import plan  # noqa: E402
-from improved_astar.search.astar import release_jps_scratch  # noqa: E402
+from improved_astar.search.scratch import release_scratch  # noqa: E402
 
 BASE = "nano-astar"  # every ratio is time / this method's time (same map, same repeat)
 REFERENCE = "pyastar2d"  # a second reference column
@@ -226,7 +227,7 @@ def run_first_astar(occ, start, goal, _grid):
 
 
 def run_cold_astar(occ, start, goal, _grid):
-    release_jps_scratch()
+    release_scratch()
     return ours(method="astar")(occ, start, goal, GridMap(occ))
 
 

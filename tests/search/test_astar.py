@@ -10,6 +10,7 @@ import pytest
 from improved_astar._kernels.astar import astar_cells
 from improved_astar._kernels.grid import CLOSED
 from improved_astar.search import astar
+from improved_astar.search.scratch import release_scratch
 from tests.reference import flat_index, padded, plain_dijkstra
 
 
@@ -167,7 +168,7 @@ def test_jps_scratch_reuse_across_grid_sizes():
         flat, wp = padded(occ)
         h, w = occ.shape
         problems.append((flat, wp, flat_index(0, 0, wp), flat_index(w - 1, h - 1, wp)))
-    astar.release_jps_scratch()
+    release_scratch()
     first = [jps(flat, wp, s, t, 0) for flat, wp, s, t in problems]
     for (flat, wp, s, t), (_, cost, _) in zip(problems, first):
         assert cost == pytest.approx(astar_cells(flat, wp, s, t, False, 0)[1], abs=1e-9)
@@ -180,14 +181,14 @@ def test_jps_scratch_reuse_across_grid_sizes():
     same_as_first()  # scratch of the big grid reused for the small one, then for itself
     n = problems[1][0].shape[0] + 100
     rng = np.random.default_rng(5)
-    astar._JPS_SCRATCH[:] = [(np.full(n, CLOSED, np.uint8), rng.random(n) - 5.0,
+    astar.JPS_SCRATCH.kept[:] = [(np.full(n, CLOSED, np.uint8), rng.random(n) - 5.0,
                           rng.integers(-9, 9, n).astype(np.int32), np.full(n, 7, np.uint8),
                           np.empty(1, np.int32), np.empty((1, 2), np.float64))]
     same_as_first()
-    stack, heap = astar._JPS_SCRATCH[0][4:]
+    stack, heap = astar.JPS_SCRATCH.kept[0][4:]
     assert stack.shape[0] > 1 and heap.shape[0] > 100  # both grew and were kept
-    astar.release_jps_scratch()
-    assert not astar._JPS_SCRATCH
+    release_scratch()
+    assert not astar.JPS_SCRATCH.kept
     same_as_first()
 
 

@@ -52,3 +52,39 @@ def test_paper_mode_k0_is_basic_astar_length():
         a = plan(grid, *pair, method="improved", mode="paper", k=0.0)
         b = plan(grid, *pair, method="astar")
         assert a.found == b.found and (not a.found or a.length == pytest.approx(b.length))
+
+
+def test_paper_mode_reads_nothing_left_in_its_kept_scratch():
+    """Paper mode keeps its arrays between calls (search/scratch.py): filled with garbage, a
+    big set reused for smaller grids gives the same paths, costs and expansions as a fresh
+    one, for both diagonal rules and int64 stamps as well as int32."""
+    from improved_astar.search.paper import PAPER_SCRATCH
+    from improved_astar.search.scratch import release_scratch
+
+    rng = np.random.default_rng(21)
+    problems = []
+    while len(problems) < 6:
+        grid = random_grid(rng, (8, 40))
+        pair = random_free_pair(rng, grid)
+        if pair is not None:
+            rule = ("no-corner-cutting", "corner-cutting")[len(problems) % 2]
+            problems.append((grid, *pair, rule))
+
+    def run_all():
+        return [plan(grid, s, g, method="improved", mode="paper", k=2.0, diagonal=d)
+                for grid, s, g, d in problems]
+
+    release_scratch()
+    first = run_all()
+    assert any(r.found for r in first)
+    n = 60 * 60
+    for stamp in (np.int32, np.int64):
+        PAPER_SCRATCH.kept[:] = [(rng.integers(0, 256, n).astype(np.uint8), rng.random(n) - 5.0,
+                                  rng.integers(-9, 9, n).astype(stamp),
+                                  rng.random((n + 16, 3)))]
+        again = run_all()
+        for a, b in zip(first, again):
+            assert a.found == b.found and a.expansions == b.expansions
+            assert np.array_equal(a.cells, b.cells) and a.length == b.length
+    release_scratch()
+    assert not PAPER_SCRATCH.kept

@@ -8,7 +8,7 @@ anytime exact mode; :mod:`.options` declares its options once;
 (:mod:`.astar`, :mod:`.paper`, :mod:`.thetastar`, :mod:`.improved_thetastar`,
 :mod:`.visibility`, :mod:`.lattice`) wraps its compiled kernel;
 :mod:`.landmarks` builds the differential heuristic; :mod:`.moves` and :mod:`.padded` are the
-geometry they share.
+geometry they share, :mod:`.scratch` the per-cell arrays kept between calls.
 """
 
 from ..errors import InvalidGoal, InvalidStart, ParameterError, PlanningError

@@ -17,20 +17,19 @@ from __future__ import annotations
 import numpy as np
 
 from .._kernels.astar import astar_cells, jps_kernel
+from .scratch import ScratchPool
 
-__all__ = ["basic_astar", "release_jps_scratch", "textbook_astar"]
-
-# Scratch space of the jump point search, kept between calls: allocating the per-cell arrays
-# afresh costs the page faults of first touching them on every query (about 8 ms of a
-# 1000 x 1000 search). A call takes the arrays out of the pool and puts them back, so
-# concurrent calls never share them. The pool keeps the arrays of the largest grid searched
-# so far (14 bytes per cell); release_jps_scratch() frees them.
-_JPS_SCRATCH: list = []
+__all__ = ["basic_astar", "textbook_astar"]
 
 
-def release_jps_scratch() -> None:
-    """Free the scratch arrays kept by the jump point search."""
-    _JPS_SCRATCH.clear()
+def _jps_arrays(n: int) -> tuple[np.ndarray, ...]:
+    index = np.int32 if n < 2**31 else np.int64
+    return (np.empty(n, np.uint8), np.empty(n, np.float64), np.empty(n, index),
+            np.empty(n, np.uint8), np.empty(1024, index), np.empty((1024, 2), np.float64))
+
+
+# The jump point search's per-cell arrays (14 bytes a cell), its stack and its heap.
+JPS_SCRATCH = ScratchPool(_jps_arrays)
 
 
 def basic_astar(free: np.ndarray, row_width: int, start: int, goal: int, *,
@@ -45,19 +44,10 @@ def basic_astar(free: np.ndarray, row_width: int, start: int, goal: int, *,
     if corner_cutting:
         return astar_cells(free, row_width, start, goal, True, heuristic, landmarks,
                            landmark_goal)
-    n = free.shape[0]
-    try:
-        scratch = _JPS_SCRATCH.pop()  # atomic: a concurrent call gets none, allocates its own
-    except IndexError:
-        scratch = None
-    if scratch is None or scratch[0].shape[0] < n:
-        index = np.int32 if n < 2**31 else np.int64
-        scratch = (np.empty(n, np.uint8), np.empty(n, np.float64), np.empty(n, index),
-                   np.empty(n, np.uint8), np.empty(1024, index), np.empty((1024, 2), np.float64))
+    scratch = JPS_SCRATCH.take(free.shape[0])
     path, cost, expansions, stack, heap = jps_kernel(free, row_width, start, goal, heuristic,
                                                      landmarks, landmark_goal, *scratch)
-    if not _JPS_SCRATCH:  # keep one set
-        _JPS_SCRATCH.append(scratch[:4] + (stack, heap))
+    JPS_SCRATCH.give(scratch[:4] + (stack, heap))  # the stack and heap as grown
     return path, cost, expansions
 
 

@@ -12,8 +12,20 @@ import numpy as np
 
 from .._kernels.paper import astar_paper
 from .costs import paper_turn_table
+from .scratch import ScratchPool
 
 __all__ = ["paper_astar"]
+
+
+def _paper_arrays(n: int) -> tuple[np.ndarray, ...]:
+    stamp = np.int32 if 8 * n + 1 < 2**31 else np.int64  # (astar_paper's rule)
+    return (np.empty(n, np.uint8), np.empty(n, np.float64), np.empty(n, stamp),
+            np.empty((n + 16, 3), np.float64))
+
+
+# Paper mode's node bytes, g, stamps and heap (13-17 bytes a cell; the heap's 24 bytes a
+# cell are address space, touched only as far as the open list grows).
+PAPER_SCRATCH = ScratchPool(_paper_arrays)
 
 
 def paper_astar(free: np.ndarray, row_width: int, start: int, goal: int, *,
@@ -22,5 +34,8 @@ def paper_astar(free: np.ndarray, row_width: int, start: int, goal: int, *,
     """Paper mode on the padded flat grid; arguments as
     :func:`~improved_astar.search.astar.basic_astar`, plus the penalty scale ``k``. Returns
     ``(path_flat_indices, g_of_goal, expansions)``."""
-    return astar_paper(free, row_width, start, goal, corner_cutting, heuristic,
-                       paper_turn_table(k), landmarks, landmark_goal)
+    scratch = PAPER_SCRATCH.take(free.shape[0])
+    out = astar_paper(free, row_width, start, goal, corner_cutting, heuristic,
+                      paper_turn_table(k), landmarks, landmark_goal, *scratch)
+    PAPER_SCRATCH.give(scratch)
+    return out
