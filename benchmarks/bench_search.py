@@ -23,7 +23,11 @@ process), ``astar (1st)`` a fresh GridMap with warm scratch (a new map in a runn
 process), every other row a repeat query on the same map. ``lm`` rows use
 ``heuristic="landmarks"``: ``astar lm (1st)`` on a fresh GridMap, so building the landmarks is
 timed; the other ``lm`` rows reuse the map's landmarks. ``e=1.5`` / ``e=1.1`` rows are exact
-mode with ``epsilon`` (weighted A*: J at most epsilon times the optimum).
+mode with ``epsilon`` (weighted A*: J at most epsilon times the optimum). ``anytime first``
+times :func:`plan_anytime` (k = 2, its default first bound) to its first solution, ``anytime
+1.1`` until a round proves a bound of at most 1.1. ``floor 1.1`` is what any proof of that
+bound with exact mode's heuristic must do: A* over the lattice until its lowest f reaches
+J* / 1.1 (J* computed untimed beforehand; expansions forward and backward).
 
 Consistency check (the script exits with status 1 if it fails): on every map, and on every
 random start/goal pair, nano-astar's cost equals basic A*'s (``plan(..., method="astar").cost``)
@@ -47,7 +51,8 @@ start/goal pairs on the 1000 x 1000 map, warm times on 20 x 20 maps and the firs
 call in a fresh process whose numba cache is warm.
 
 Targets (issue 11, ratio to nano-astar, every map): basic A* <= 0.6, paper mode <= 1.0,
-exact mode k = 2 <= 3.0.
+exact mode k = 2 <= 3.0; on the random 1000 x 1000 map, anytime exact mode's first solution
+<= 1.0 and a bound <= 1.1 <= 2.0.
 """
 
 from __future__ import annotations
@@ -74,20 +79,28 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "src"))
 
 from improved_astar.maps import GridMap  # noqa: E402
-from improved_astar.search import plan  # noqa: E402
+from improved_astar.search import plan, plan_anytime  # noqa: E402
+from improved_astar.search.options import Method, Mode, SearchOptions  # noqa: E402
+from improved_astar.search.plan import exact_search  # noqa: E402
 from improved_astar.search.scratch import release_scratch  # noqa: E402
 
 BASE = "nano-astar"  # every ratio is time / this method's time (same map, same repeat)
 REFERENCE = "pyastar2d"  # a second reference column
-# issue 11's table: row label, method, goal (ratio to nano-astar on every map; None: no goal)
+# issue 11's table: row label, method, goal (ratio to nano-astar; None: no goal) and the maps
+# the goal is for (None: every map)
 ISSUE_ROWS = [
-    ("basic A* (JPS)", "astar", 0.6),
-    ("paper mode, k = 2", "paper k=2", 1.0),
-    ("exact mode, k = 2, 8 headings", "exact k=2", 3.0),
-    ("exact mode, k = 2, epsilon = 1.5", "exact k=2 e=1.5", None),
-    ("exact mode, k = 2, epsilon = 1.1", "exact k=2 e=1.1", None),
+    ("basic A* (JPS)", "astar", 0.6, None),
+    ("paper mode, k = 2", "paper k=2", 1.0, None),
+    ("exact mode, k = 2, 8 headings", "exact k=2", 3.0, None),
+    ("exact mode, k = 2, epsilon = 1.5", "exact k=2 e=1.5", None, None),
+    ("exact mode, k = 2, epsilon = 1.1", "exact k=2 e=1.1", None, None),
+    ("anytime exact: first solution", "anytime first", 1.0, ("random 1000",)),
+    ("anytime exact: bound <= 1.1", "anytime 1.1", 2.0, ("random 1000",)),
+    ("  floor: A* to lowest f >= J*/1.1", "floor 1.1", None, None),
 ]
-TARGETS = {m: goal for _, m, goal in ISSUE_ROWS if goal is not None}
+TARGETS = {m: (goal, where) for _, m, goal, where in ISSUE_ROWS if goal is not None}
+# peak memory is measured for these (the anytime rows hold what exact mode holds)
+MEMORY_ROWS = [m for _, m, _, _ in ISSUE_ROWS if not m.startswith(("anytime", "floor"))]
 COST_TOL = 1e-9
 
 
@@ -236,6 +249,39 @@ def run_first_landmarks(occ, start, goal, _grid):
     return ours(method="astar", heuristic="landmarks")(occ, start, goal, GridMap(occ))
 
 
+def anytime_until(bound: float):
+    """plan_anytime (its default first bound, k = 2) until a round proves ``bound``; the
+    result is that round's best path, expansions count every round's."""
+    def run(_occ, start, goal, grid):
+        t0 = time.perf_counter()
+        for sol in plan_anytime(grid, start, goal, k=2.0):
+            if sol.bound <= bound:
+                break
+        t = time.perf_counter() - t0
+        return t, sol.result.length, sol.expansions, sol.result.cost
+    return run
+
+
+_OPTIMUM: dict = {}  # (id(occ), start, goal) -> exact mode's optimal J, computed untimed
+
+
+def run_floor(occ, start, goal, grid, bound=1.1):
+    """What any search must do to prove ``bound`` with exact mode's heuristic: A* over the
+    lattice (exact distances, one chunk of 2,000 expansions at a time) until its lowest f
+    reaches J* / bound; J* is computed untimed beforehand. Expansions: forward + backward."""
+    key = (id(occ), start, goal)
+    if key not in _OPTIMUM:
+        _OPTIMUM[key] = plan(grid, start, goal, method="improved", mode="exact", k=2.0).cost
+    threshold = _OPTIMUM[key] / bound
+    opts = SearchOptions(Method.IMPROVED, 2.0, Mode.EXACT)
+    t0 = time.perf_counter()
+    search = exact_search(grid, start, goal, opts)
+    while search.lowest_f < threshold and search.run(max_expansions=2000) == "running":
+        pass
+    t = time.perf_counter() - t0
+    return t, math.nan, search.expansions + search.backward_expansions, threshold
+
+
 METHODS = {
     BASE: run_nano,
     REFERENCE: run_pyastar,
@@ -250,6 +296,9 @@ METHODS = {
     "exact k=2 e=1.5": ours(method="improved", mode="exact", k=2.0, epsilon=1.5),
     "exact k=2 e=1.1": ours(method="improved", mode="exact", k=2.0, epsilon=1.1),
     "theta*": ours(method="theta*"),
+    "anytime first": anytime_until(math.inf),
+    "anytime 1.1": anytime_until(1.1),
+    "floor 1.1": run_floor,
 }
 
 
@@ -298,11 +347,15 @@ def bench_map(name, occ, start, goal, repeats, methods):
             opt_s = "yes"
         else:
             opt_s = f"no ({length / opt - 1:+.2%})"
-        if m.startswith("exact"):
+        if m == "floor 1.1":
+            opt_s = f"(J*/1.1 = {cost:.2f})"
+        elif m.startswith(("exact", "anytime")):
             opt_s += f", J={cost:.2f}"
             if m != "exact k=2" and j_exact is not None:
                 opt_s += f" ({cost / j_exact:.3f} x exact's)"
-        target = TARGETS.get(m)
+        target, where = TARGETS.get(m, (None, None))
+        if where is not None and name not in where:
+            target = None
         ratio = statistics.median(ratios[m])
         ok = "" if target is None else ("  ok" if ratio <= target else f"  MISS (<= {target})")
         ref = statistics.median(ref_ratios[m]) if ref_ratios[m] else None
@@ -328,18 +381,21 @@ def print_issue_table(rows, memory, map_names, reset):
     head = "".join(f" {n:>12}" for n in map_names)
     print(f"\nissue 11: median ratio to nano-astar (same run, same map, interleaved)\n"
           f"{'method':<34}{head} {'goal':>8}")
-    for label, m, goal in ISSUE_ROWS:
+    for label, m, goal, where in ISSUE_ROWS:
         if (map_names[0], m) not in ratio:
             continue
         cells = "".join(f" {ratio[n, m]:>12.2f}" for n in map_names)
         verdict = ""
         if goal is not None:
-            verdict = "  met" if all(ratio[n, m] <= goal for n in map_names) else "  missed"
+            judged = [n for n in map_names if where is None or n in where]
+            verdict = "  met" if all(ratio[n, m] <= goal for n in judged) else "  missed"
+            if where is not None:
+                verdict += f" ({', '.join(where)})"
         print(f"{label:<34}{cells} {'-' if goal is None else f'<= {goal}':>8}{verdict}")
     head = "".join(f" {n + ' exp.':>17} {'MB':>7}" for n in map_names)
     print(f"\nexpansions and peak memory of one call per method and map\n{'method':<34}{head}")
     for label, m in [("nano-astar (closed cells)", BASE), ("pyastar2d", REFERENCE)] + \
-            [(label, m) for label, m, _ in ISSUE_ROWS]:
+            [(label, m) for label, m, _, _ in ISSUE_ROWS if m in MEMORY_ROWS]:
         if (map_names[0], m) not in ratio:
             continue
         cells = ""
@@ -419,7 +475,8 @@ def bench_pairs(occ, count, methods):
     grid = GridMap(occ, name="pairs")
     free = np.argwhere(~occ)
     rng = np.random.default_rng(5)
-    chosen = [m for m in methods if m not in ("astar (cold)", "astar (1st)", "astar lm (1st)")]
+    chosen = [m for m in methods if m not in ("astar (cold)", "astar (1st)", "astar lm (1st)")
+              and not m.startswith(("anytime", "floor"))]  # corner to corner only
     ratios = {m: [] for m in chosen}
     checks = []
     plan(grid, (0, 0), (0, 0), method="astar", heuristic="landmarks")
@@ -533,8 +590,7 @@ def main() -> None:
         bounds.append(b)
         checks.append(c)
     pairs, pair_checks = bench_pairs(maps[0][1], 10 if args.quick else 25, methods)
-    memory_methods = [m for m in [BASE, REFERENCE] + [m for _, m, _ in ISSUE_ROWS]
-                      if m in methods]
+    memory_methods = [m for m in [BASE, REFERENCE] + MEMORY_ROWS if m in methods]
     memory, reset = peak_memory(maps, memory_methods)
     print(f"grid search, start/goal in opposite corners, medians of {repeats} "
           f"(ratio = time / {BASE} time, same map, same repeat; also / {REFERENCE} time)")

@@ -74,6 +74,28 @@ def test_lattice_runs_in_resumable_chunks():
     assert np.array_equal(moves[states[child, 2]], step)  # heading = the move made
 
 
+@pytest.mark.parametrize("exact_distances", [True, False])
+def test_lowest_f_rises_to_the_optimum_as_a_lower_bound(exact_distances):
+    """With epsilon 1, lowest_f never falls, never exceeds the optimal J (the plain lattice
+    Dijkstra's), and is the optimum when the goal is taken."""
+    rng = np.random.default_rng(8)
+    occ = rng.random((40, 40)) < 0.25
+    occ[0, 0] = occ[-1, -1] = False
+    grid = GridMap(occ)
+    optimum = lattice_dijkstra(grid.free[None], lattice_moves(8), (0, 0), (39, 39), 2.0)
+    assert math.isfinite(optimum)
+    search = LatticeSearch(grid.free[None], [(39, 39)], k=2.0, exact_distances=exact_distances)
+    assert search.lowest_f == -math.inf
+    search.add_start(0, 0)
+    seen = [search.lowest_f]
+    while search.run(max_expansions=10) == "running":
+        seen.append(search.lowest_f)
+    seen.append(search.lowest_f)
+    assert len(seen) > 10 and all(b >= a for a, b in zip(seen, seen[1:]))
+    assert max(seen) <= optimum + 1e-9
+    assert seen[-1] == pytest.approx(optimum, abs=1e-9) == search.result().cost
+
+
 def test_lattice_unreachable_gives_best_partial_path():
     occ = np.zeros((5, 9), bool)
     occ[:, 4] = True  # a wall splits the map

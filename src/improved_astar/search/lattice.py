@@ -497,6 +497,14 @@ class LatticeSearch:
         return getattr(self, "_expansions_before", 0) + self.expansions
 
     @property
+    def lowest_f(self) -> float:
+        """The key (g + epsilon h) of the last state taken from the open list, -inf before the
+        first: with epsilon 1, a lower bound on the optimal cost (A* with a consistent
+        heuristic takes states in non-decreasing f), the one an anytime search's bound would
+        need."""
+        return float(self._state.f_last[0])
+
+    @property
     def backward_expansions(self) -> int:
         """Cells closed so far by the backward search for the exact distances to the goal."""
         return int(self._state.counters[K.BACKWARD_EXPANSIONS])
