@@ -11,6 +11,7 @@ import pytest
 
 from improved_astar.bench.ompl_log import (
     LogFormatError,
+    add_progress,
     add_run_properties,
     build_database,
     format_value,
@@ -160,3 +161,52 @@ def test_merge_rejects_different_experiments(two_planner_log):
     with pytest.raises(ValueError, match="no logs"):
         merge_logs([])
     assert merge_logs([two_planner_log]).count("geometric_RRTstar") == 1
+
+
+PROGRESS = {"best cost": "REAL", "time": "REAL"}
+
+
+def test_spliced_progress_reaches_the_progress_table_and_merges(two_planner_log, tmp_path):
+    """Progress data for RRTConnect's two runs (which have none) is read by OMPL's parser
+    into the progress table beside RRT*'s own, sample for sample; merged logs keep it."""
+    runs = [[{"time": 0.0125, "best cost": 12.5}, {"time": 0.03, "best cost": 11.25}],
+            [{"time": 0.02, "best cost": math.inf}]]
+    text = add_progress(two_planner_log, PROGRESS, {"geometric_RRTConnect": runs})
+    assert ("2 progress properties for each run\nbest cost REAL\ntime REAL\n2 runs\n"
+            "12.5,0.0125,;11.25,0.03,;\nnan,0.02,;\n.") in text  # OMPL's layout, inf as nan
+    for name, logs in (("one", [text]), ("merged", [text, text])):
+        path = tmp_path / f"{name}.log"
+        path.write_text(merge_logs(logs) if len(logs) > 1 else logs[0])
+        db = build_database(tmp_path / f"{name}.db", [path])
+        con = sqlite3.connect(str(db))
+        rows = con.execute(
+            "SELECT progress.time, progress.best_cost FROM progress JOIN runs ON "
+            "progress.runid = runs.id JOIN plannerConfigs ON runs.plannerid = "
+            "plannerConfigs.id WHERE plannerConfigs.name = 'geometric_RRTConnect' "
+            "ORDER BY runs.id, progress.time").fetchall()
+        rrtstar = con.execute(
+            "SELECT COUNT(*) FROM progress JOIN runs ON progress.runid = runs.id JOIN "
+            "plannerConfigs ON runs.plannerid = plannerConfigs.id WHERE "
+            "plannerConfigs.name = 'geometric_RRTstar'").fetchone()[0]
+        con.close()
+        assert rows == [(0.0125, 12.5), (0.03, 11.25), (0.02, None)] * len(logs)
+        assert rrtstar > 0
+
+
+def test_progress_errors(two_planner_log):
+    one = {"geometric_RRTConnect": [[], []]}
+    with pytest.raises(ValueError, match="progress data already"):
+        add_progress(two_planner_log, PROGRESS, {"geometric_RRTstar": [[], []]})
+    with pytest.raises(ValueError, match="2 runs|for 1 runs"):
+        add_progress(two_planner_log, PROGRESS, {"geometric_RRTConnect": [[]]})
+    with pytest.raises(ValueError, match="'time' REAL"):
+        add_progress(two_planner_log, {"best cost": "REAL"}, one)
+    with pytest.raises(ValueError, match="exactly"):
+        add_progress(two_planner_log, PROGRESS,
+                     {"geometric_RRTConnect": [[{"time": 0.1}], []]})
+    with pytest.raises(ValueError, match="same time"):
+        add_progress(two_planner_log, PROGRESS, {"geometric_RRTConnect": [
+            [{"time": 0.1, "best cost": 1.0}, {"time": 0.1, "best cost": 0.5}], []]})
+    with pytest.raises(ValueError, match="not in the log"):
+        add_progress(two_planner_log, PROGRESS, {"geometric_PRM": [[]]})
+    assert add_progress(two_planner_log, PROGRESS, {}) == two_planner_log

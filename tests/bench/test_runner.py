@@ -292,3 +292,23 @@ def test_ompl_benchmark_clears_the_planner_before_every_run():
         ou.setLogLevel(level)
     assert len(made) == 1
     assert calls == ["clear", "solve"] * 3 + ["clear"]
+
+
+def test_anytime_lattice_planner_records_its_best_cost_as_ompl_progress(tmp_path):
+    """ImprovedAStar's best cost at each better path, in the database's progress table as
+    OMPL's anytime planners record theirs; it falls to the solution length OMPL records."""
+    cfg = PlannerConfig("lattice-anytime", "lattice", {"k": 2.0, "headings": 8,
+                                                       "anytime": True})
+    rec = run_job(job(cfg, problem="random:40x40:0.25:3"))
+    assert rec["status"] == "ok" and rec["error"] is None
+    progress = rec["planner_stats"]["progress"]
+    assert len(progress) >= 3  # first path, then better ones
+    (tmp_path / "a.log").write_text(rec["log"])
+    db = build_database(tmp_path / "a.db", [tmp_path / "a.log"])
+    rows = read_table(db, "SELECT time, best_cost FROM progress ORDER BY time")
+    assert [(r["time"], r["best_cost"]) for r in rows] == [tuple(p) for p in progress]
+    times, costs = zip(*progress, strict=True)
+    assert 0 < times[0] and all(b > a for a, b in zip(times, times[1:]))
+    assert times[-1] <= float(rec["ompl"]["time REAL"])
+    assert all(b <= a for a, b in zip(costs, costs[1:])) and costs[-1] < costs[0]
+    assert costs[-1] == pytest.approx(float(rec["ompl"]["solution length REAL"]), rel=1e-5)

@@ -8,6 +8,11 @@ planner block lists ``P properties for each run`` (``name TYPE`` lines) followed
 lines of ``value; value; ...; ``. :func:`add_run_properties` appends our names to that list
 and our values to every run line, so OMPL's own parser (``ompl.tools.readBenchmarkLog``)
 turns them into ordinary columns of the ``runs`` table, exactly like OMPL's properties.
+
+Progress properties are lost the same way: the wheel binds no way to register one
+(``Planner.getPlannerProgressProperties`` only reads them), so a Python planner's progress
+(ImprovedAStar's best cost per solution found) is spliced into its block by
+:func:`add_progress`, in the format of OMPL's own progress data, for the ``progress`` table.
 """
 
 from __future__ import annotations
@@ -21,8 +26,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-__all__ = ["LogFormatError", "add_run_properties", "build_database", "format_value",
-           "merge_logs"]
+__all__ = ["LogFormatError", "add_progress", "add_run_properties", "build_database",
+           "format_value", "merge_logs"]
 
 _TYPES = ("REAL", "INTEGER", "BOOLEAN")
 _COUNT = re.compile(r"^(\d+) (planners|common properties|properties for each run|runs|"
@@ -165,6 +170,49 @@ def add_run_properties(log: str, planner_runs: dict[str, Sequence[dict[str, tupl
                 raise ValueError(f"{block.name}: run {r} has different property names")
             block.runs[r] += "".join(f"{format_value(v, t)}; " for t, v in run.values())
         block.props += [f"{prop} {extra[0][prop][0]}" for prop in names]
+    missing = set(planner_runs) - seen
+    if missing:
+        raise ValueError(f"planners not in the log: {sorted(missing)}")
+    return _join(head, blocks, log.endswith("\n"))
+
+
+def add_progress(log: str, properties: dict[str, str],
+                 planner_runs: dict[str, Sequence[Sequence[dict[str, object]]]]) -> str:
+    """Return ``log`` with progress data for planner blocks that have none.
+
+    ``properties`` declares the progress properties ``{name: TYPE}``, ``time`` (REAL) among
+    them; ``planner_runs`` maps a planner's name as the log writes it to one list per run, in
+    run order, of samples ``{name: value}`` with exactly those names (a run may have none),
+    their times unique within the run (the database keys samples by run and time). They are
+    written as OMPL's progress thread writes its own (names sorted, as its map sorts them),
+    and ``readBenchmarkLog`` reads them into the ``progress`` table. A planner whose block
+    holds progress data already (OMPL's own) is an error.
+    """
+    if properties.get("time") != "REAL" or set(properties.values()) - set(_TYPES):
+        raise ValueError(f"progress properties need 'time' REAL, types of {_TYPES}: "
+                         f"{properties}")
+    names = sorted(properties)
+    head, _, _, blocks = _parse(log)
+    seen = set()
+    for block in blocks:
+        runs = planner_runs.get(block.name)
+        if runs is None:
+            continue
+        seen.add(block.name)
+        if block.progress_props is not None:
+            raise ValueError(f"{block.name}: the log has progress data already")
+        if len(runs) != len(block.runs):
+            raise ValueError(f"{block.name}: progress for {len(runs)} runs, the log has "
+                             f"{len(block.runs)}")
+        for run in runs:
+            if any(sorted(sample) != names for sample in run):
+                raise ValueError(f"{block.name}: a sample without exactly {names}")
+            if len({sample["time"] for sample in run}) != len(run):
+                raise ValueError(f"{block.name}: two samples of one run at the same time")
+        block.progress_props = [f"{name} {properties[name]}" for name in names]
+        block.progress_runs = ["".join("".join(f"{format_value(sample[n], properties[n])},"
+                                               for n in names) + ";" for sample in run)
+                               for run in runs]
     missing = set(planner_runs) - seen
     if missing:
         raise ValueError(f"planners not in the log: {sorted(missing)}")

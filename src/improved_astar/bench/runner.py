@@ -51,7 +51,7 @@ from ..errors import ParameterError
 from ..metrics import METRICS, path_metrics
 from .configs import PipelineConfig, PlannerConfig, ompl_setter
 from .jobs import Job
-from .ompl_log import add_run_properties
+from .ompl_log import add_progress, add_run_properties
 from .problems import (
     CLEARANCE_SPACING,
     Problem,
@@ -76,6 +76,10 @@ def _ompl_log_level(level):
         yield
     finally:
         ou.setLogLevel(old)
+
+
+#: ImprovedAStar's progress properties in the log, named as OMPL's anytime planners name them
+PROGRESS_PROPERTIES = {"best cost": "REAL", "time": "REAL"}
 
 
 def make_planner(cfg: PlannerConfig, si, grid, robot: str = "point"):
@@ -347,7 +351,12 @@ def _benchmark(job: Job, problem: Problem, record: dict[str, Any]) -> None:
         values.append(res["optimality_gap"])
     props = {name: (type_, v) for (name, type_), v in zip(run_properties(pipes), values,
                                                            strict=True)}
-    record["log"] = add_run_properties(log, {f"geometric_{cfg.name}": [props]})
+    log = add_run_properties(log, {f"geometric_{cfg.name}": [props]})
+    progress = (record["planner_stats"] or {}).get("progress")
+    if progress is not None:  # ImprovedAStar: its best cost at each solution it found
+        samples = [{"time": t, "best cost": c} for t, c in progress]
+        log = add_progress(log, PROGRESS_PROPERTIES, {f"geometric_{cfg.name}": [samples]})
+    record["log"] = log
 
 
 _kernels_warmed = False

@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from ompl import base as ob
+from ompl import geometric as og
 from ompl import util as ou
 
 from .._enum import choice
@@ -74,7 +75,13 @@ class SolveStats:
     """What the planner has done for the current problem (times in seconds): ``levels`` the
     resolutions searched, ``state_checks`` / ``motion_checks`` the calls to ``si.isValid`` /
     ``si.checkMotion`` it made, ``repairs`` the motions it removed, ``bound`` the proven
-    suboptimality bound of the lattice path returned (1: optimal on the lattice)."""
+    suboptimality bound of the lattice path returned (1: optimal on the lattice), ``progress``
+    one ``(seconds, best cost)`` per better lattice path reported: when (time in solve() for
+    this problem) and the lowest cost of the paths reported so far under the problem's
+    optimization objective (length without one, OMPL's default), the solution OMPL's problem
+    definition holds as its best (a path with a lower lattice cost can be longer). The
+    benchmark harness records it as OMPL's ``best cost`` progress property (the wheel cannot
+    register one: bench/ompl_log.py)."""
 
     total_s: float = 0.0
     expansions: int = 0
@@ -87,6 +94,7 @@ class SolveStats:
     bound: float = math.inf
     status: str = ""
     notes: list[str] = field(default_factory=list)
+    progress: list[tuple[float, float]] = field(default_factory=list)
 
 
 @dataclass
@@ -400,7 +408,7 @@ class ImprovedAStar(ob.Planner):
         else:
             raise ParameterError("solve() takes a termination condition or seconds, got "
                                  f"{ptc_or_seconds!r}")
-        t0 = time.perf_counter()
+        self._solve_t0 = t0 = time.perf_counter()
         status = self._solve(ptc)
         self.stats.total_s += time.perf_counter() - t0
         self.stats.status = status.asString()
@@ -452,7 +460,8 @@ class ImprovedAStar(ob.Planner):
             self._forget()
             self._key = key
         if self._finished:  # solved already: the same answer again
-            return self._report_exact(si, pdef)
+            self._report_exact(si, pdef)
+            return _STATUS(_STATUS.EXACT_SOLUTION)
         if not self._levels:
             res = self.resolution if self.resolution is not None else default_resolution(si)
             self._add_level(Lattice.over(si, res, self.headings), starts, goal)
@@ -473,7 +482,13 @@ class ImprovedAStar(ob.Planner):
                         self.stats.lattice_cost = res.cost
                         self.stats.lattice_length = res.length * level.lattice.resolution
                         self._solution = valid_poses
-                        self._report_exact(si, pdef)
+                        path = self._report_exact(si, pdef)
+                        objective = pdef.getOptimizationObjective()
+                        cost = (path.cost(objective).value() if objective is not None
+                                else path.length())
+                        found_at = self.stats.total_s + time.perf_counter() - self._solve_t0
+                        best = min([float(cost)] + [c for _, c in self.stats.progress])
+                        self.stats.progress.append((found_at, best))
                     self.stats.bound = self.round_epsilon
                     if self._round + 1 == len(self._schedule):
                         self._finished = True
@@ -522,10 +537,11 @@ class ImprovedAStar(ob.Planner):
         st.expansions = sum(lv.search.total_expansions for lv in self._levels
                             if lv.search is not None)
 
-    def _report_exact(self, si, pdef) -> ob.PlannerStatus:
+    def _report_exact(self, si, pdef) -> og.PathGeometric:
+        """Add the solution to ``pdef`` as an exact one; returns the path added."""
         path = array_to_path(si, np.asarray(self._solution, float))
         pdef.addSolutionPath(path, False, 0.0, self.getName())
-        return _STATUS(_STATUS.EXACT_SOLUTION)
+        return path
 
     def _report_inexact(self, si, pdef, goal, timed_out: bool) -> ob.PlannerStatus:
         best = self._approximate()
