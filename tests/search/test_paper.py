@@ -57,7 +57,7 @@ def test_paper_mode_k0_is_basic_astar_length():
 def test_paper_mode_reads_nothing_left_in_its_kept_scratch():
     """Paper mode keeps its arrays between calls (search/scratch.py): filled with garbage, a
     big set reused for smaller grids gives the same paths, costs and expansions as a fresh
-    one, for both diagonal rules and int64 stamps as well as int32."""
+    one, for both diagonal rules."""
     from improved_astar.search.paper import PAPER_SCRATCH
     from improved_astar.search.scratch import release_scratch
 
@@ -78,13 +78,24 @@ def test_paper_mode_reads_nothing_left_in_its_kept_scratch():
     first = run_all()
     assert any(r.found for r in first)
     n = 60 * 60
-    for stamp in (np.int32, np.int64):
-        PAPER_SCRATCH.kept[:] = [(rng.integers(0, 256, n).astype(np.uint8), rng.random(n) - 5.0,
-                                  rng.integers(-9, 9, n).astype(stamp),
-                                  rng.random((n + 16, 3)))]
-        again = run_all()
-        for a, b in zip(first, again):
-            assert a.found == b.found and a.expansions == b.expansions
-            assert np.array_equal(a.cells, b.cells) and a.length == b.length
+    PAPER_SCRATCH.kept[:] = [(rng.integers(0, 256, n).astype(np.uint8), rng.random(n) - 5.0,
+                              rng.integers(-9, 9, n).astype(np.int32), rng.random(n + 16),
+                              rng.integers(0, 2**62, n + 16))]
+    again = run_all()
+    for a, b in zip(first, again):
+        assert a.found == b.found and a.expansions == b.expansions
+        assert np.array_equal(a.cells, b.cells) and a.length == b.length
     release_scratch()
     assert not PAPER_SCRATCH.kept
+
+
+def test_paper_mode_refuses_a_grid_its_heap_cannot_index(monkeypatch):
+    from improved_astar.errors import ParameterError
+    from improved_astar.search import paper
+
+    monkeypatch.setattr(paper, "MAX_PAPER_CELLS", 30)
+    from improved_astar.maps import GridMap
+
+    grid = GridMap(np.zeros((4, 4), bool))  # 8 x 8 cells with the border
+    with pytest.raises(ParameterError, match="fewer than 30 cells .* has 64"):
+        plan(grid, (0, 0), (3, 3), method="improved", mode="paper")

@@ -1,12 +1,15 @@
 """Binary heaps for the kernels' open lists.
 
-Two layouts. The *tied* heap is one ``(capacity, 3)`` float64 array of rows
+Three layouts. The *tied* heap is one ``(capacity, 3)`` float64 array of rows
 ``(key, tie, value)`` ordered by ``(key, tie)`` lexicographically: an entry is one cache line,
 and node ids are exact as floats below 2**53. The *keyed* heap has ``(key, value)`` rows, 16
 bytes an entry and one comparison per level (the jump point search's open list, which breaks
-ties on its fast stack instead). Duplicates are pushed instead of decreasing keys; callers skip
-stale entries when they pop them. A growing push returns the (possibly new) array; ``push_in``
-never grows, for heaps sized in advance.
+ties on its fast stack instead). The *split* heap keeps float64 keys and int64 payloads in
+two arrays ordered by ``(key, payload)``: 16 bytes an entry with a tie-break, the payload
+packing what the caller needs (paper mode: its insertion number above bit 32, the node
+below). Duplicates are pushed instead of decreasing keys; callers skip stale entries when
+they pop them. A growing push returns the (possibly new) array; ``push_in`` never grows, for
+heaps sized in advance (the split heap is always sized in advance).
 """
 
 from __future__ import annotations
@@ -97,25 +100,6 @@ def heap_push(h, n, key, tie, val):
     return push(h, n, key, tie, val)
 
 
-@njit(cache=True)
-def compact(h, n, stamp):
-    """Drop the stale entries of a paper-mode heap (a seq that is not the node's stamp; a
-    closed node's stamp is -1) and restore the heap order; returns the new size. (key, seq)
-    is a strict total order, so the pops that follow are the same as without compaction."""
-    m = 0
-    for i in range(n):
-        v = np.int64(h[i, 2])
-        if h[i, 1] == stamp[v]:
-            h[m, 0] = h[i, 0]
-            h[m, 1] = h[i, 1]
-            h[m, 2] = h[i, 2]
-            m += 1
-    k = 0
-    for i in range(m):  # re-insert in place: entry i sifts up within the first i + 1 rows
-        k = push_in(h, k, h[i, 0], h[i, 1], h[i, 2])
-    return m
-
-
 def new_heap(capacity: int = 1024) -> np.ndarray:
     return np.empty((capacity, 3), np.float64)
 
@@ -179,3 +163,69 @@ def pop_keyed(h, n):
             i = c
         sift_up_keyed(h, i, lk, lv)
     return val, key, n
+
+
+# -- split heap -------------------------------------------------------------------------------
+PAYLOAD_SHIFT = 32  # paper mode's payload: insertion number << 32 | node
+NODE_MASK = (1 << PAYLOAD_SHIFT) - 1
+
+
+@njit(cache=True, inline="always")
+def sift_up_split(hk, hp, i, key, pay):
+    while i > 0:
+        p = (i - 1) >> 1
+        if less(key, pay, hk[p], hp[p]):
+            hk[i] = hk[p]
+            hp[i] = hp[p]
+            i = p
+        else:
+            break
+    hk[i] = key
+    hp[i] = pay
+
+
+@njit(cache=True, inline="always")
+def push_split(hk, hp, n, key, pay):
+    """Push into a split heap with room for it; returns the new size."""
+    sift_up_split(hk, hp, n, key, pay)
+    return n + 1
+
+
+@njit(cache=True, inline="always")
+def pop_split(hk, hp, n):
+    """Remove the top entry; returns (key, payload, new size). Bottom-up deletion as pop."""
+    key = hk[0]
+    pay = hp[0]
+    n -= 1
+    if n > 0:
+        lk = hk[n]
+        lp = hp[n]
+        i = 0
+        while True:
+            c = 2 * i + 1
+            if c + 1 < n:
+                c += less(hk[c + 1], hp[c + 1], hk[c], hp[c])
+            elif c >= n:
+                break
+            hk[i] = hk[c]
+            hp[i] = hp[c]
+            i = c
+        sift_up_split(hk, hp, i, lk, lp)
+    return key, pay, n
+
+
+@njit(cache=True)
+def compact_split(hk, hp, n, stamp):
+    """Drop the stale entries of paper mode's split heap (an insertion number that is not
+    its node's stamp) and restore the heap order; returns the new size. (key, payload) is a
+    strict total order, so the pops that follow are the same as without compaction."""
+    m = 0
+    for i in range(n):
+        if (hp[i] >> PAYLOAD_SHIFT) == stamp[hp[i] & NODE_MASK]:
+            hk[m] = hk[i]
+            hp[m] = hp[i]
+            m += 1
+    k = 0
+    for i in range(m):  # re-insert in place: entry i sifts up within the first i + 1 entries
+        k = push_split(hk, hp, k, hk[i], hp[i])
+    return m

@@ -7,7 +7,7 @@ import numpy as np
 from numba import njit
 
 from .grid import DX8, DY8, INF, SQRT2, diag_ok, estimate
-from .heap import compact, less, pop, push_in
+from .heap import NODE_MASK, PAYLOAD_SHIFT, compact_split, less, pop_split, push_split
 
 _FREE = 1  # the node byte's bits: free cell (a copy of the grid), the move (<< 1), closed
 _CLOSED = 32
@@ -16,7 +16,7 @@ _START = 9  # the move field of the start
 
 @njit(cache=True)
 def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg, node, g, stamp,
-                heap):
+                keys, payloads):
     """Improved A* with eq. 3-5 read literally: state = cell, F = g + h + k * angleCost.
 
     The penalty enters F only (the open-list priority), never g. The open list holds each
@@ -25,10 +25,11 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg,
     its parent's parent to its parent (a) and from its parent to it (b); zero when the
     parent is the start: ``turn[a, b]`` is k * angleCost for the move a into a node and the
     move b out of it, ``(9, 8)`` with row 8 (a node without a previous move) all zero.
-    ``node`` (uint8), ``g`` (float64) and ``stamp`` are scratch of at least ``free``'s
-    length n, whatever they hold; ``stamp`` int32 when that holds every insertion number (at
-    most 8 per node, one per neighbour's expansion: 8 n + 1 < 2**31), else int64. ``heap`` is
-    float64 scratch of at least (n + 16, 3) rows.
+    ``node`` (uint8), ``g`` (float64) and ``stamp`` (int32) are scratch of at least
+    ``free``'s length n, whatever they hold, ``keys`` (float64) and ``payloads`` (int64) of
+    at least n + 16: the split heap (:mod:`.heap`), its payload an entry's insertion number
+    << 32 | its node, so n < 2**28 (a node gets at most one push per neighbour's expansion:
+    8 n + 1 < 2**31 insertion numbers).
     Returns ``(path_flat_indices, g_of_goal, expansions)``.
     """
     n = free.shape[0]
@@ -36,7 +37,7 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg,
     # move into it (its parent -> it; _START at the start) in bits 1-4, plus _CLOSED once
     # expanded. No parent array: the parent is one move back. A successor's tests read
     # this byte only. (The fewer arrays a push touches, the fewer cache misses: most of the
-    # time here. For the same reason the stamps are int32 where they fit.)
+    # time here. For the same reason the stamps are int32 and a heap entry 16 bytes.)
     node[:n] = free
     g[start] = 0.0
     stamp[start] = 0  # insertion number of the node's live entry; -1 once closed
@@ -45,38 +46,38 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg,
     gx = goal % wp
     gy = goal // wp
     # Fixed capacity, never reassigned in the loop (a growing heap returned by every push
-    # costs ~20 % here): n + 16 rows hold every live entry - at most one per open node, the
-    # one whose seq is the node's stamp - and compact drops the stale ones when it fills up.
-    hn = 0
-    seq = 0.0
-    hn = push_in(heap, hn, estimate(heuristic, start % wp - gx, start // wp - gy, lm, lmg, start),
-                  seq, start)
+    # costs ~20 % here): n + 16 entries hold every live one - at most one per open node, the
+    # one whose insertion number is the node's stamp - and compaction drops the stale ones
+    # when it fills up.
+    seq = np.int64(0)
+    hn = push_split(keys, payloads, 0, estimate(heuristic, start % wp - gx, start // wp - gy,
+                                                lm, lmg, start), np.int64(start))
     # _HELD: the best entry pushed by the last expansion waits outside the heap; it is the
     # next pop whenever it beats the heap's top (often: going straight on lowers F), which
-    # saves its push and pop. (F, seq) is a strict total order, so the pops are unchanged.
+    # saves its push and pop. (F, payload) is a strict total order, so the pops are unchanged.
     held = -1
     held_f = 0.0
-    held_seq = 0.0
+    held_pay = np.int64(0)
     expansions = 0
     while hn > 0 or held >= 0:
-        if held >= 0 and (hn == 0 or less(held_f, held_seq, heap[0, 0], heap[0, 1])):
-            v = held
-            tie = held_seq
+        if held >= 0 and (hn == 0 or less(held_f, held_pay, keys[0], payloads[0])):
+            pay = held_pay
             held = -1
         else:
             if held >= 0:
-                hn = push_in(heap, hn, held_f, held_seq, held)
+                hn = push_split(keys, payloads, hn, held_f, held_pay)
                 held = -1
-            v, key, tie, hn = pop(heap, hn)
-        if tie != stamp[v]:  # stale (a later push, or closed)
+            _, pay, hn = pop_split(keys, payloads, hn)
+        v = pay & NODE_MASK
+        if (pay >> PAYLOAD_SHIFT) != stamp[v]:  # stale (a later push, or closed)
             continue
         node[v] |= _CLOSED
         stamp[v] = -1
         expansions += 1
         if v == goal:
             return _trace(node, offs, v), g[v], expansions
-        if hn + 9 > heap.shape[0]:  # room for this expansion's pushes and the held entry
-            hn = compact(heap, hn, stamp)
+        if hn + 9 > keys.shape[0]:  # room for this expansion's pushes and the held entry
+            hn = compact_split(keys, payloads, hn, stamp)
         gv = g[v]
         a = ((node[v] >> 1) & 15) - 1
         vx = v % wp
@@ -97,15 +98,16 @@ def astar_paper(free, wp, start, goal, corner_cutting, heuristic, turn, lm, lmg,
                 node[u] = _FREE | ((m + 1) << 1)
                 hu = estimate(heuristic, vx + DX8[m] - gx, vy + DY8[m] - gy, lm, lmg, u)
                 f = ng + hu + turn[a, m]
-                seq += 1.0
+                seq += 1
                 stamp[u] = seq
+                upay = (seq << PAYLOAD_SHIFT) | u
                 if held < 0:
-                    held, held_f, held_seq = u, f, seq
+                    held, held_f, held_pay = u, f, upay
                 elif f < held_f:  # a later push only wins on a strictly smaller F
-                    hn = push_in(heap, hn, held_f, held_seq, held)
-                    held, held_f, held_seq = u, f, seq
+                    hn = push_split(keys, payloads, hn, held_f, held_pay)
+                    held, held_f, held_pay = u, f, upay
                 else:
-                    hn = push_in(heap, hn, f, seq, u)
+                    hn = push_split(keys, payloads, hn, f, upay)
     return np.empty(0, np.int64), INF, expansions
 
 

@@ -10,21 +10,27 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._kernels.grid import PAD
 from .._kernels.paper import astar_paper
+from ..errors import ParameterError
 from .costs import paper_turn_table
 from .scratch import ScratchPool
 
 __all__ = ["paper_astar"]
 
 
+#: Paper mode searches grids of fewer cells (padded) than this: its heap packs a node and an
+#: insertion number (at most 8 per node) into 64 bits (astar_paper).
+MAX_PAPER_CELLS = 2**28
+
+
 def _paper_arrays(n: int) -> tuple[np.ndarray, ...]:
-    stamp = np.int32 if 8 * n + 1 < 2**31 else np.int64  # (astar_paper's rule)
-    return (np.empty(n, np.uint8), np.empty(n, np.float64), np.empty(n, stamp),
-            np.empty((n + 16, 3), np.float64))
+    return (np.empty(n, np.uint8), np.empty(n, np.float64), np.empty(n, np.int32),
+            np.empty(n + 16, np.float64), np.empty(n + 16, np.int64))
 
 
-# Paper mode's node bytes, g, stamps and heap (13-17 bytes a cell; the heap's 24 bytes a
-# cell are address space, touched only as far as the open list grows).
+# Paper mode's node bytes, g, stamps and heap (13 bytes a cell; the heap's 16 bytes a cell
+# are address space, touched only as far as the open list grows).
 PAPER_SCRATCH = ScratchPool(_paper_arrays)
 
 
@@ -34,6 +40,10 @@ def paper_astar(free: np.ndarray, row_width: int, start: int, goal: int, *,
     """Paper mode on the padded flat grid; arguments as
     :func:`~improved_astar.search.astar.basic_astar`, plus the penalty scale ``k``. Returns
     ``(path_flat_indices, g_of_goal, expansions)``."""
+    if free.shape[0] >= MAX_PAPER_CELLS:
+        raise ParameterError(f"paper mode searches grids of fewer than {MAX_PAPER_CELLS:,} "
+                             f"cells (with a {PAD}-cell border); this one has "
+                             f"{free.shape[0]:,}")
     scratch = PAPER_SCRATCH.take(free.shape[0])
     out = astar_paper(free, row_width, start, goal, corner_cutting, heuristic,
                       paper_turn_table(k), landmarks, landmark_goal, *scratch)
