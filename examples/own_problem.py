@@ -72,9 +72,10 @@ def problem():
     setup = og.SimpleSetup(space)
     # the disc is free when its centre is farther than its radius from every obstacle
     setup.setStateValidityChecker(lambda state: _disc_free(state.getX(), state.getY()))
-    # motions are checked every 2 % of the extent (0.6 m; OMPL's default is 1 %): enough
-    # here, the thinnest obstacle is 0.8 m thick, 1.4 m for the disc's centre
-    setup.getSpaceInformation().setStateValidityCheckingResolution(0.02)
+    # Motions are checked at OMPL's default spacing, 1 % of the space's extent (0.3 m): far
+    # below the thinnest obstacle (0.8 m), and between two valid states a motion can cut at
+    # most r - sqrt(r^2 - (0.15 m)^2) = 4 cm into the disc's clearance at a box corner (at
+    # 2 %, 0.6 m, it could cut 27 cm of the 30).
     start, goal = space.allocState(), space.allocState()
     for state, (x, y, yaw) in ((start, START), (goal, GOAL)):
         state.setXY(x, y)

@@ -229,6 +229,16 @@ def test_a_user_problem_benchmarks_end_to_end(tmp_path):
                      load_pipelines(PLANNERS, pipes), time_limit=0.2)
     result = run_sweep(jobs, tmp_path, InProcessEngine(), progress=False)
     assert (result.ran, result.failed) == (4, 0)
+    # OMPL checks a motion at states spaced by the checking resolution, so between two valid
+    # ones it may cut into an obstacle grown by the disc's radius r, by at most the sagitta of
+    # the sharpest curve of that grown boundary over half a spacing: a box corner, radius r.
+    # (RRT* and PRM within 0.2 s find different paths on a loaded machine: 0.296 was seen.)
+    own = load_problem(spec)
+    si = own.setup.getSpaceInformation()
+    spacing = si.getStateValidityCheckingResolution() * si.getMaximumExtent()
+    r = 0.3  # the disc robot's radius
+    assert spacing / 2 < r
+    clearance_floor = math.sqrt(r * r - (spacing / 2) ** 2)
     runs = read_table(result.database, "SELECT plannerConfigs.name AS planner, runs.* FROM runs "
                                        "JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id")
     assert sorted(r["planner"] for r in runs) == ["geometric_improved_lattice_k2", "geometric_prm",
@@ -237,7 +247,7 @@ def test_a_user_problem_benchmarks_end_to_end(tmp_path):
         assert run["solved"] == 1, run["planner"]
         for pipe in (p.replace("+", "_") for p in pipes):
             assert run[f"{pipe}_valid"] == 1 and run[f"{pipe}_exact_free"] == 1
-            assert run[f"{pipe}_min_clearance"] > 0.3  # the disc robot's radius
+            assert run[f"{pipe}_min_clearance"] > clearance_floor
             assert run[f"{pipe}_optimality_gap"] is None  # no published length: NULL
         assert run["reference_length"] is None
     [exp] = read_table(result.database, "SELECT * FROM experiments")
