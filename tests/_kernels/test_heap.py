@@ -34,23 +34,47 @@ def test_heap_pops_in_key_then_tie_order():
 
 
 @njit
-def _compact_then_pop(keys, nodes, state):
-    """Paper-mode bookkeeping: each push stamps its node with its seq, closing a node sets
-    its stamp to -1; compact, pop all."""
-    h = np.empty((keys.shape[0] + 16, 3), np.float64)
-    stamp = np.full(state.shape[0], -1.0)
+def _split_sort(keys, payloads):
+    hk = np.empty(keys.shape[0], np.float64)
+    hp = np.empty(keys.shape[0], np.int64)
     n = 0
     for i in range(keys.shape[0]):
-        stamp[nodes[i]] = float(i)
-        n = H.push_in(h, n, keys[i], float(i), nodes[i])
+        n = H.push_split(hk, hp, n, keys[i], payloads[i])
+    out = np.empty(keys.shape[0], np.int64)
+    for i in range(keys.shape[0]):
+        _, pay, n = H.pop_split(hk, hp, n)
+        out[i] = pay
+    return out
+
+
+def test_split_heap_pops_in_key_then_payload_order():
+    rng = np.random.default_rng(5)
+    for size in (1, 2, 3, 17, 2000):
+        keys = rng.integers(0, 30, size).astype(float)  # many equal keys: the payload decides
+        payloads = rng.permutation(size).astype(np.int64) << H.PAYLOAD_SHIFT
+        order = sorted(range(size), key=lambda i: (keys[i], payloads[i]))
+        assert list(_split_sort(keys, payloads)) == [payloads[i] for i in order]
+
+
+@njit
+def _compact_then_pop(keys, nodes, state):
+    """Paper-mode bookkeeping: each push stamps its node with its insertion number, closing a
+    node sets its stamp to -1; compact, pop all (the insertion numbers, in pop order)."""
+    hk = np.empty(keys.shape[0] + 16, np.float64)
+    hp = np.empty(keys.shape[0] + 16, np.int64)
+    stamp = np.full(state.shape[0], -1, np.int32)
+    n = 0
+    for i in range(keys.shape[0]):
+        stamp[nodes[i]] = i
+        n = H.push_split(hk, hp, n, keys[i], (np.int64(i) << H.PAYLOAD_SHIFT) | nodes[i])
     for v in range(state.shape[0]):
         if state[v] == CLOSED:
-            stamp[v] = -1.0
-    n = H.compact(h, n, stamp)
+            stamp[v] = -1
+    n = H.compact_split(hk, hp, n, stamp)
     out = np.empty(n, np.int64)
     for i in range(n):
-        _, _, tie, n = H.pop(h, n)
-        out[i] = np.int64(tie)
+        _, pay, n = H.pop_split(hk, hp, n)
+        out[i] = pay >> H.PAYLOAD_SHIFT
     return out
 
 
