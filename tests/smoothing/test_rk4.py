@@ -330,11 +330,10 @@ def test_every_name_of_the_smoother_stays_importable_from_rk4():
     homes = {rk4_params: ("MAX_ITERATIONS", "MAX_PATH_POINTS", "PARAMETER_RANGES", "PRESETS",
                           "RK4Params", "Repulsion", "as_params"),
              rk4_report: ("RK4Report",),
-             clearance: ("PROJECTION_SWEEPS", "STEP_SLACK", "FINAL_SLACK", "clearance_targets",
-                         "repulsion_floors")}
+             clearance: ("PROJECTION_SWEEPS", "clearance_targets", "repulsion_floors")}
     for home, names in homes.items():
         for name in names:
             assert getattr(rk4, name) is getattr(home, name), name
     assert set(rk4.__all__) >= {n for names in homes.values() for n in names} - {
-        "STEP_SLACK", "FINAL_SLACK", "repulsion_floors"}  # not in __all__ before either
+        "repulsion_floors"}  # not in __all__ before either
     assert rk4.repair_path is repair.repair_path

@@ -39,13 +39,10 @@ __all__ = ["PROJECTION_SWEEPS", "clearance_targets", "repulsion_floors"]
 #: Passes of pushes of the projection after each RK4 step (a push away from one obstacle can
 #: bring a segment closer to another); what they leave is pulled toward the input (see
 #: :func:`improved_astar._kernels.rk4.project_clearance`).
-#: Inside the iterations the projection counts a segment as meeting its target within
-#: ``STEP_SLACK`` (cells) of it: where two constraints meet exactly (a gap exactly as wide as
-#: the target) pushes converge only geometrically, and a step short by less is not worth
-#: undoing. After the last step one exact projection (``FINAL_SLACK``; the repair's check
-#: accepts 1e-9) settles those with pulls toward the input.
-STEP_SLACK = 1e-10
-FINAL_SLACK = 1e-10
+#: The projection counts a segment as meeting its target within the kernel's ``_SLACK``
+#: (1e-10 cells; the repair's check accepts 1e-9): where two constraints meet exactly (a gap
+#: exactly as wide as the target) pushes converge only geometrically, and a step short by
+#: less is not worth undoing.
 PROJECTION_SWEEPS = 64
 
 

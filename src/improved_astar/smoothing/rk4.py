@@ -52,9 +52,7 @@ from .._enum import Option, choice
 from ..errors import ParameterError, PlanningError
 from ..maps import GridMap
 from .checkers import GridChecker, PathChecker
-from .clearance import FINAL_SLACK as FINAL_SLACK
 from .clearance import PROJECTION_SWEEPS, clearance_targets, repulsion_floors
-from .clearance import STEP_SLACK as STEP_SLACK
 from .repair import repair_path
 from .rk4_params import (
     MAX_ITERATIONS,
