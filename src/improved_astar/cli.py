@@ -229,14 +229,15 @@ DEMO_STATISTICS_MAPS = 100
 def demo_statistics(maps: int = DEMO_STATISTICS_MAPS) -> dict:
     """The k sweep of the reproduction (both baselines, improved A* at every k of Table 1 in
     both modes, the shipped planner configurations) on the first ``maps`` random 20 x 20 maps
-    per density, computed now with :func:`plan`: :func:`~improved_astar.bench.reproduce.
+    per density, computed now with :func:`plan`: :func:`~improved_astar.bench.ksweep.
     ksweep_statistics` of the rows."""
     from .bench.configs import load_planners
+    from .bench.ksweep import ksweep_statistics
+    from .bench.paper_experiments import BASELINES, DENSITIES, KS, improved_planner
     from .bench.problems import random_map
-    from .bench.reproduce import BASELINES, DENSITIES, KS, ksweep_statistics
     from .metrics import inflection_points
 
-    names = [*BASELINES, *(f"improved_k{k:g}_{m}" for m in ("paper", "exact") for k in KS)]
+    names = [*BASELINES, *(improved_planner(k, m) for m in ("paper", "exact") for k in KS)]
     configs = load_planners(None, names)
     rows = []
     start, goal = (0, 0), (19, 19)
@@ -259,7 +260,7 @@ def _demo_overview(maps: list[tuple], stats: dict, path: Path) -> Path:
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    from .bench.reproduce import draw_ksweep
+    from .bench.ksweep import draw_ksweep
     from .plotting import plot_paths, save_figure
 
     fig = plt.figure(figsize=(17, 8.6))
@@ -320,7 +321,8 @@ def cmd_demo(args) -> int:
         print(f"figure: {save_figure(fig, out_dir / f'{grid.name}.png')}")
         drawn.append((grid, sc, paths))
     if args.statistics_maps > 0:
-        from .bench.reproduce import ksweep_figure
+        from .bench.ksweep import ksweep_figure
+        from .bench.paper_experiments import improved_planner
 
         t0 = time.perf_counter()
         stats = demo_statistics(args.statistics_maps)
@@ -331,8 +333,8 @@ def cmd_demo(args) -> int:
         for dens, planners in sorted(stats.items()):
             cells = []
             for name, label in (("textbook", "textbook A*"), ("astar", "basic A*"),
-                                (f"improved_k{args.k:g}_exact", f"exact k={args.k:g}"),
-                                (f"improved_k{args.k:g}_paper", f"paper k={args.k:g}")):
+                                (improved_planner(args.k, "exact"), f"exact k={args.k:g}"),
+                                (improved_planner(args.k, "paper"), f"paper k={args.k:g}")):
                 if name in planners:
                     m, lo, hi = planners[name]["inflection_points"]
                     cells.append(f"{label} {m:.1f} [{lo:.1f}, {hi:.1f}]")
