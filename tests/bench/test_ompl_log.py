@@ -94,7 +94,7 @@ def test_untouched_when_nothing_to_add(two_planner_log):
 
 
 def test_errors(two_planner_log):
-    with pytest.raises(ValueError, match="1 extra property rows for 2 runs"):
+    with pytest.raises(ValueError, match="extra properties for 1 runs, the log has 2"):
         add_run_properties(two_planner_log, {"geometric_RRTConnect": [{"a": ("REAL", 1)}]})
     with pytest.raises(ValueError, match="not in the log"):
         add_run_properties(two_planner_log, {"geometric_PRM": []})
@@ -197,7 +197,7 @@ def test_progress_errors(two_planner_log):
     one = {"geometric_RRTConnect": [[], []]}
     with pytest.raises(ValueError, match="progress data already"):
         add_progress(two_planner_log, PROGRESS, {"geometric_RRTstar": [[], []]})
-    with pytest.raises(ValueError, match="2 runs|for 1 runs"):
+    with pytest.raises(ValueError, match="progress for 1 runs, the log has 2"):
         add_progress(two_planner_log, PROGRESS, {"geometric_RRTConnect": [[]]})
     with pytest.raises(ValueError, match="'time' REAL"):
         add_progress(two_planner_log, {"best cost": "REAL"}, one)

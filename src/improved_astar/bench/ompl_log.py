@@ -139,6 +139,26 @@ def _parse(log: str) -> tuple[list[str], list[tuple[str, str, str]], int, list[_
     return head, props, at, blocks
 
 
+def _splice(log: str, planner_runs: dict[str, Sequence], what: str, edit) -> str:
+    """``log`` with ``edit(block, runs)`` applied to each planner block named in
+    ``planner_runs`` (one entry of ``what`` per run of the block, in run order)."""
+    head, _, _, blocks = _parse(log)
+    seen = set()
+    for block in blocks:
+        runs = planner_runs.get(block.name)
+        if runs is None:
+            continue
+        seen.add(block.name)
+        if len(runs) != len(block.runs):
+            raise ValueError(f"{block.name}: {what} for {len(runs)} runs, the log has "
+                             f"{len(block.runs)}")
+        edit(block, runs)
+    missing = set(planner_runs) - seen
+    if missing:
+        raise ValueError(f"planners not in the log: {sorted(missing)}")
+    return _join(head, blocks, log.endswith("\n"))
+
+
 def add_run_properties(log: str, planner_runs: dict[str, Sequence[dict[str, tuple[str, object]]]]
                        ) -> str:
     """Return ``log`` with extra run properties spliced into planner blocks.
@@ -149,16 +169,7 @@ def add_run_properties(log: str, planner_runs: dict[str, Sequence[dict[str, tupl
     database columns with spaces turned into ``_`` (OMPL's rule), so use letters, digits,
     spaces and ``_`` only. Planners not named are left untouched.
     """
-    head, _, _, blocks = _parse(log)
-    seen = set()
-    for block in blocks:
-        extra = planner_runs.get(block.name)
-        if extra is None:
-            continue
-        seen.add(block.name)
-        if len(extra) != len(block.runs):
-            raise ValueError(f"{block.name}: {len(extra)} extra property rows for "
-                             f"{len(block.runs)} runs")
+    def edit(block: _Block, extra) -> None:
         names = list(extra[0]) if extra else []
         for prop in names:
             if not re.fullmatch(r"[A-Za-z0-9_ ]+", prop):
@@ -170,10 +181,8 @@ def add_run_properties(log: str, planner_runs: dict[str, Sequence[dict[str, tupl
                 raise ValueError(f"{block.name}: run {r} has different property names")
             block.runs[r] += "".join(f"{format_value(v, t)}; " for t, v in run.values())
         block.props += [f"{prop} {extra[0][prop][0]}" for prop in names]
-    missing = set(planner_runs) - seen
-    if missing:
-        raise ValueError(f"planners not in the log: {sorted(missing)}")
-    return _join(head, blocks, log.endswith("\n"))
+
+    return _splice(log, planner_runs, "extra properties", edit)
 
 
 def add_progress(log: str, properties: dict[str, str],
@@ -192,18 +201,10 @@ def add_progress(log: str, properties: dict[str, str],
         raise ValueError(f"progress properties need 'time' REAL, types of {_TYPES}: "
                          f"{properties}")
     names = sorted(properties)
-    head, _, _, blocks = _parse(log)
-    seen = set()
-    for block in blocks:
-        runs = planner_runs.get(block.name)
-        if runs is None:
-            continue
-        seen.add(block.name)
+
+    def edit(block: _Block, runs) -> None:
         if block.progress_props is not None:
             raise ValueError(f"{block.name}: the log has progress data already")
-        if len(runs) != len(block.runs):
-            raise ValueError(f"{block.name}: progress for {len(runs)} runs, the log has "
-                             f"{len(block.runs)}")
         for run in runs:
             if any(sorted(sample) != names for sample in run):
                 raise ValueError(f"{block.name}: a sample without exactly {names}")
@@ -213,10 +214,8 @@ def add_progress(log: str, properties: dict[str, str],
         block.progress_runs = ["".join("".join(f"{format_value(sample[n], properties[n])},"
                                                for n in names) + ";" for sample in run)
                                for run in runs]
-    missing = set(planner_runs) - seen
-    if missing:
-        raise ValueError(f"planners not in the log: {sorted(missing)}")
-    return _join(head, blocks, log.endswith("\n"))
+
+    return _splice(log, planner_runs, "progress", edit)
 
 
 # -- one experiment from many logs ----------------------------------------------------------
