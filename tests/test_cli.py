@@ -151,6 +151,18 @@ def test_only_the_users_errors_are_one_line(monkeypatch, capsys):
         main(["plan", MAP, "--start", "0", "0", "--goal", "19", "19"])
 
 
+def test_running_out_of_memory_is_one_line(monkeypatch, capsys):
+    from improved_astar import cli
+
+    def huge(*args, **kwargs):
+        raise MemoryError("Unable to allocate 5.00 GiB for an array with shape (671088640,)")
+
+    monkeypatch.setattr(cli, "plan", huge)
+    assert main(["plan", MAP, "--start", "0", "0", "--goal", "19", "19"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "out of memory (Unable to allocate 5.00 GiB" in err
+
+
 def test_the_options_offered_are_the_searchs_own():
     from improved_astar.cli import build_parser
     from improved_astar.search.options import Diagonal, Heuristic, Method, Mode, SearchOptions

@@ -428,6 +428,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         message = str(exc).replace("\r", "\\r").replace("\n", "\\n")
         print(f"{PROG}: error: {message}", file=sys.stderr)
         return 2
+    except MemoryError as exc:  # a problem larger than this machine: say so, in one line
+        detail = str(exc).replace("\n", " ") or "an allocation failed"
+        print(f"{PROG}: error: out of memory ({detail}); try a smaller map or a coarser "
+              "mode", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
