@@ -191,9 +191,9 @@ class _Asked:
         self.layers = layers
         self.asked: list[tuple[int, int, int]] = []
 
-    def __call__(self, layer_ids, cells):
-        self.asked += [(int(lay), int(x), int(y)) for lay, (x, y) in zip(layer_ids, cells)]
-        return self.layers[layer_ids, cells[:, 1], cells[:, 0]]
+    def __call__(self, layer, x, y):
+        self.asked.append((layer, x, y))
+        return bool(self.layers[layer, y, x])
 
 
 def _lazy_case(rng, headings, per_heading):
@@ -289,7 +289,55 @@ def test_lazy_validity_needs_an_oracle():
     with pytest.raises(ParameterError, match="validity="):
         LatticeSearch(np.full((1, 3, 3), UNKNOWN, np.uint8), [(2, 2)])
     with pytest.raises(ParameterError, match="boolean or hold"):
-        LatticeSearch(np.full((1, 3, 3), 7, np.uint8), [(2, 2)], validity=lambda a, b: b)
+        LatticeSearch(np.full((1, 3, 3), 7, np.uint8), [(2, 2)],
+                      validity=lambda layer, x, y: True)
+
+
+class _Failing(_Asked):
+    """An oracle that raises at chosen calls (by call number), then answers again."""
+
+    def __init__(self, layers, fail_at):
+        super().__init__(layers)
+        self.fail_at, self.calls = set(fail_at), 0
+
+    def __call__(self, layer, x, y):
+        self.calls += 1
+        if self.calls in self.fail_at:
+            raise KeyError(f"checker failed at call {self.calls}")
+        return super().__call__(layer, x, y)
+
+
+@pytest.mark.parametrize("exact_distances", [True, False])
+def test_an_exception_of_the_validity_function_leaves_the_search_resumable(exact_distances):
+    """What the validity function raises inside the compiled search comes out of run()
+    unchanged; the entry it was asked for stays unknown, and the next run() goes on to the
+    same search as one never interrupted (same cost, same expansions)."""
+    rng = np.random.default_rng(5)
+    layers = rng.random((8, 24, 30)) > 0.1
+    layers[:, 1, 1] = layers[:, 22, 28] = True
+    whole = _Asked(layers)
+    uninterrupted = LatticeSearch(np.full(layers.shape, UNKNOWN, np.uint8), [(28, 22)],
+                                  k=2.0, validity=whole, exact_distances=exact_distances)
+    uninterrupted.add_start(1, 1)
+    assert uninterrupted.run() == "found"
+    failing = _Failing(layers, fail_at=[3, 40, 41, 200])
+    lazy = LatticeSearch(np.full(layers.shape, UNKNOWN, np.uint8), [(28, 22)], k=2.0,
+                         validity=failing, exact_distances=exact_distances)
+    lazy.add_start(1, 1)
+    raised = 0
+    while True:
+        try:
+            status = lazy.run()
+            break
+        except KeyError as exc:
+            assert "checker failed at call" in str(exc)
+            raised += 1
+    assert raised == 4  # (calls 1-2 are add_start's: the start's and the goal's cells)
+    a, b = uninterrupted.result(), lazy.result()
+    assert status == "found" and b.cost == pytest.approx(a.cost, abs=1e-12)
+    assert b.expansions == a.expansions
+    assert lazy.backward_expansions == uninterrupted.backward_expansions
+    assert sorted(failing.asked) == sorted(whole.asked)  # each entry asked once when answered
 
 
 @pytest.mark.parametrize("headings", [8, 16])

@@ -12,11 +12,12 @@ list as the id ``n_states + cell`` and is expanded with the turn row M (no turn 
 Validity may be *lazy*: a layer or ``free_any`` entry is FREE (1), BLOCKED (0) or UNKNOWN
 (2). A lazy search pushes successors whose entries are not known to be blocked and checks a
 state when it pops it (Lazy A*; :func:`verify`): the entries it needs and does not know are
-written to ``requests`` and the run returns NEED with the state put back, unexpanded, as the
-next pop; the caller finds them out (through OMPL's validity checker) and runs again. A
-state found blocked is dropped; one whose parent cannot rotate to it gets the next best
-parent. The backward search asks for the ``free_any`` entries of the cells it expands the
-same way. The optimal cost is the same as with every entry known in advance.
+found out there and then, through the caller's validity callback (``World.checker``, see
+:mod:`.lattice_lazy`). A state found blocked is dropped; one whose parent cannot rotate to
+it gets the next best parent. The backward search finds out the ``free_any`` entries of the
+cells it expands the same way. The optimal cost is the same as with every entry known in
+advance. When the callback fails the run returns ABORTED, the state put back, unexpanded,
+as the next pop.
 ``entry_blocked[t]`` (a lattice state t that may not be entered by its translation) and
 ``rot_blocked[c * M + h]`` (the rotation between headings h and h + 1 at cell c) remove the
 motions the caller found invalid.
@@ -39,12 +40,14 @@ from numba import njit
 from .grid import CLOSED, F_EPS, INF, OPEN, UNSEEN, octile
 from .heap import grow, pop, push, push_in
 from .lattice_layout import (
+    ABORTED,
     BACKWARD_EXPANSIONS,
     BACKWARD_HEAP_SIZE,
     BAD_STATE,
     BAD_TURN,
     BEST_STATE,
     BLOCKED,
+    CHECKER_FAILED,
     EXPANSIONS,
     FAILED,
     FOUND,
@@ -55,8 +58,6 @@ from .lattice_layout import (
     IS_START,
     KNOWN,
     N_COUNTERS,
-    N_REQUESTS,
-    NEED,
     OUT_OF_BUDGET,
     RUNNING,
     STACK_SIZE,
@@ -66,15 +67,15 @@ from .lattice_layout import (
     World,
     arc,
 )
-from .lattice_lazy import ask_ahead, backward_needs, reparent, verify
+from .lattice_lazy import backward_settle, reparent, verify
 
 # what the search layer (improved_astar.search.lattice) reads from here, the layout included
 __all__ = [
-    "BACKWARD_EXPANSIONS", "BACKWARD_HEAP_SIZE", "BEST_STATE", "BLOCKED", "EXPANSIONS",
-    "FAILED", "FOUND", "FREE", "GOAL_STATE", "HEAP_SIZE", "IS_START", "N_COUNTERS",
-    "N_REQUESTS", "NEED", "OPEN", "RUNNING", "UNKNOWN", "UNSEEN", "Moves", "State", "World",
-    "backward_distance", "dominance", "lattice_closed", "lattice_parent", "lattice_run",
-    "lattice_trace", "turn_lower_bound",
+    "ABORTED", "BACKWARD_EXPANSIONS", "BACKWARD_HEAP_SIZE", "BEST_STATE", "BLOCKED",
+    "CHECKER_FAILED", "EXPANSIONS", "FAILED", "FOUND", "FREE", "GOAL_STATE", "HEAP_SIZE",
+    "IS_START", "N_COUNTERS", "OPEN", "RUNNING", "UNKNOWN", "UNSEEN", "Moves", "State",
+    "World", "backward_distance", "dominance", "lattice_closed", "lattice_parent",
+    "lattice_run", "lattice_trace", "turn_lower_bound",
 ]
 
 
@@ -116,7 +117,8 @@ def backward_distance(cell, world, moves, state, bheap, limit):
     expands only until ``cell`` is closed, so the lattice search pays for the distances it
     asks for, and at most ``limit`` states (no limit if negative). Returns the distance (inf
     when ``cell`` cannot reach a goal), the heap array and KNOWN, OUT_OF_BUDGET (``limit``
-    reached) or NEED (entries requested; the cell to expand goes back into the heap).
+    reached) or ABORTED (the validity callback failed; the cell to expand goes back into the
+    heap).
     """
     bstate, bg, counters = state.bstate, state.bg, state.counters
     free_any, wp = world.free_any, world.wp
@@ -135,10 +137,10 @@ def backward_distance(cell, world, moves, state, bheap, limit):
         v, key, tie, bn = pop(bheap, bn)
         if bstate[v] == CLOSED or -tie != bg[v]:
             continue
-        if world.lazy and backward_needs(v, world, moves, state):
+        if world.lazy and not backward_settle(v, world, moves, state):
             bheap, bn = push(bheap, bn, key, tie, v)
             counters[BACKWARD_HEAP_SIZE] = bn
-            return INF, bheap, NEED
+            return INF, bheap, ABORTED
         bstate[v] = CLOSED
         counters[BACKWARD_EXPANSIONS] += 1
         gv = bg[v]
@@ -238,7 +240,6 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
     hn = counters[HEAP_SIZE]
     sn = counters[STACK_SIZE]
     f_min = f_last[0]
-    counters[N_REQUESTS] = 0
     entry_blocked, rot_blocked = world.entry_blocked, world.rot_blocked
     removals = world.removals or world.lazy
     weight = world.weight
@@ -266,9 +267,8 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
         outcome = KNOWN
         if world.lazy and not virtual and np.int64(st[s]) >> 2 != IS_START:
             verdict = verify(s, world, moves, state)
-            if verdict == NEED:
-                outcome = NEED
-                ask_ahead(s, world, moves, state, heap, hn, stack, sn)
+            if verdict == ABORTED:
+                outcome = ABORTED
             elif verdict == BAD_STATE:  # no parent can enter it: never again
                 entry_blocked[s] = 1
                 st[s] = UNSEEN
@@ -288,7 +288,7 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
                                                            or world.lazy):
             # the successors' distances to the goal are computed first: within the budget
             # of a bounded run (backward expansions count), so that run() returns on time;
-            # before anything of the expansion, so that a lazy one can stop for validity
+            # before anything of the expansion, so that a failed checker leaves it undone
             for j in range(m_count):
                 u = c + offs[j]
                 if world.lazy:  # the successors it may push (unknown ones too)
@@ -307,7 +307,7 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
             counters[HEAP_SIZE] = hn
             counters[STACK_SIZE] = sn + 1
             f_last[0] = f_min
-            return (NEED if outcome == NEED else RUNNING), heap, bheap, stack
+            return (ABORTED if outcome == ABORTED else RUNNING), heap, bheap, stack
         if virtual:
             vdone[c] = 1
             gs = 0.0

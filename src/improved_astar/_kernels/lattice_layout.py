@@ -11,14 +11,16 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-# lattice run status
-RUNNING, FOUND, FAILED, NEED = 0, 1, 2, 3
-# backward distance status (or NEED)
+# lattice run status (ABORTED: the validity checker failed; the state it was checking for
+# goes back, unexpanded, as the next pop)
+RUNNING, FOUND, FAILED, ABORTED = 0, 1, 2, 3
+# backward distance status (or ABORTED)
 KNOWN, OUT_OF_BUDGET = 0, 1
-# what a lazy search finds of a popped state (or NEED)
+# what a lazy search finds of a popped state (or ABORTED)
 VALID, BAD_STATE, BAD_TURN = 0, 4, 5
-# layer and free_any entries
-BLOCKED, FREE, UNKNOWN = 0, 1, 2
+# layer and free_any entries; CHECKER_FAILED: what the validity callback returns when the
+# validity function raised (the caller re-raises it)
+BLOCKED, FREE, UNKNOWN, CHECKER_FAILED = 0, 1, 2, 3
 # parent codes (see the docstring of .lattice)
 FROM_START = 62
 IS_START = 63
@@ -30,8 +32,7 @@ BACKWARD_EXPANSIONS = 3  # cells closed by the backward search
 GOAL_STATE = 4  # the goal state reached (-1: none yet)
 BEST_STATE = 5  # the closed state nearest the goal (octile), for approximate solutions
 STACK_SIZE = 6  # entries of the fast stack
-N_REQUESTS = 7  # entries of World.requests the last NEED asks for
-N_COUNTERS = 8
+N_COUNTERS = 7
 
 
 class Moves(NamedTuple):
@@ -67,7 +68,9 @@ class World(NamedTuple):
     obstacle-aware distance, else the distance to ``goal_box`` (4,), the padded
     ``(x0, y0, x1, y1)`` bounding box of the goal cells (no validity needed);
     ``entry_blocked`` (n * M,) and ``rot_blocked`` (n * M,) uint8, the removed motions;
-    ``requests`` (K, 2) int64, rows ``(layer, cell)`` (layer -1: ``free_any``)."""
+    ``checker``: in a lazy search, the address of the validity callback
+    ``int64 (int64 layer, int64 x, int64 y)`` (unpadded cell; returns FREE, BLOCKED or
+    CHECKER_FAILED), else 0 (see :mod:`.lattice_lazy`)."""
 
     layers: np.ndarray
     free_any: np.ndarray
@@ -86,7 +89,7 @@ class World(NamedTuple):
     goal_box: np.ndarray
     entry_blocked: np.ndarray
     rot_blocked: np.ndarray
-    requests: np.ndarray
+    checker: int
 
 
 class State(NamedTuple):
@@ -94,10 +97,7 @@ class State(NamedTuple):
     costs; ``vdone`` (n,) set when the start without heading at a cell is expanded;
     ``bstate``, ``bg`` (n,) the backward search's status and distances; ``counters``
     (:data:`N_COUNTERS`,) int64 by the names above; ``f_last`` (1,) the f last popped;
-    ``best_dist`` (1,) octile distance from the best state's cell to the goal; ``ahead``
-    (n * M,) in a lazy search (else (0,)): what :func:`.lattice_lazy.ask_ahead` has already
-    asked for a state (:data:`AHEAD_VERIFIED`, :data:`AHEAD_SUCCESSORS` bits), so that each
-    round trip scans only the states it has not seen."""
+    ``best_dist`` (1,) octile distance from the best state's cell to the goal."""
 
     st: np.ndarray
     g: np.ndarray
@@ -107,42 +107,6 @@ class State(NamedTuple):
     counters: np.ndarray
     f_last: np.ndarray
     best_dist: np.ndarray
-    ahead: np.ndarray
-
-
-AHEAD_VERIFIED, AHEAD_SUCCESSORS = 1, 2  # bits of State.ahead
-
-
-@njit(cache=True, inline="always")
-def ask(world, counters, layer, cell):
-    """Request entry ``(layer, cell)`` (layer -1: ``free_any``), while the buffer has room."""
-    n = counters[N_REQUESTS]
-    if n < world.requests.shape[0]:
-        world.requests[n, 0] = layer
-        world.requests[n, 1] = cell
-        counters[N_REQUESTS] = n + 1
-
-
-@njit(cache=True, inline="always")
-def free_any_entry(world, u):
-    """``free_any[u]`` from what the layers say (FREE as soon as one layer is, BLOCKED when all
-    are), recorded once decided; UNKNOWN otherwise."""
-    known = world.free_any[u]
-    if known != UNKNOWN:
-        return known
-    layers = world.layers
-    unknown = False
-    for layer in range(layers.shape[0]):
-        v = layers[layer, u]
-        if v == FREE:
-            world.free_any[u] = FREE
-            return FREE
-        if v == UNKNOWN:
-            unknown = True
-    if unknown:
-        return UNKNOWN
-    world.free_any[u] = BLOCKED
-    return BLOCKED
 
 
 @njit(cache=True, inline="always")

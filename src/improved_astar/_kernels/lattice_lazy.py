@@ -1,61 +1,118 @@
-"""The lazy validity protocol of the lattice search: what a search with UNKNOWN entries
-asks for, and how it checks a state when it pops it (see :mod:`.lattice`).
+"""The lazy validity protocol of the lattice search: how a search with UNKNOWN entries finds
+them out, and how it checks a state when it pops it (see :mod:`.lattice`).
 
-:func:`verify` checks a popped state and requests the entries it needs; :func:`ask_ahead`
-adds, in the same round trip, what the next pops and their likely successors will need
-(asking changes nothing of the search, it only saves round trips to the checker);
-:func:`reparent` finds the next best parent after a blocked rotation; :func:`backward_needs`
-requests what the backward distance search reads.
+An UNKNOWN entry is found out when the search first reads it, by calling the validity
+callback whose address is ``World.checker`` (a C function
+``int64 (int64 layer, int64 x, int64 y)`` over unpadded cells, made by
+:mod:`improved_astar.search.lattice` around the caller's Python function): FREE, BLOCKED,
+or CHECKER_FAILED when that function raised (nothing is recorded; the run returns ABORTED
+with the state it was checking put back, and the caller re-raises). The kernel asks for
+exactly the entries it reads, in the order it reads them, and stops at the first that
+decides (no entry is asked ahead of need: a call from here costs what a call from Python
+does, and a round trip out of the kernel and back cost ~20 us, ``docs/PERFORMANCE.md``).
+
+:func:`verify` checks a popped state; :func:`reparent` finds the next best parent after a
+blocked rotation; :func:`backward_settle` finds out what the backward distance search's
+expansion of a cell reads.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
-from .grid import CLOSED, INF
+from .grid import CLOSED, INF, PAD
 from .lattice_layout import (
-    AHEAD_SUCCESSORS,
-    AHEAD_VERIFIED,
+    ABORTED,
     BAD_STATE,
     BAD_TURN,
     BLOCKED,
+    CHECKER_FAILED,
+    FREE,
     FROM_START,
     IS_START,
-    NEED,
     UNKNOWN,
     VALID,
     arc,
-    ask,
-    free_any_entry,
 )
 
-_AHEAD = 128  # how many of the next pops a NEED asks for as well
-_STRAIGHT = 8  # how many states straight ahead of each of them a NEED asks for as well
+
+@intrinsic
+def _call_checker(typingctx, address, layer, x, y):
+    """Call the C function ``int64 (int64, int64, int64)`` at ``address``."""
+    sig = types.int64(types.int64, types.int64, types.int64, types.int64)
+
+    def codegen(context, builder, signature, args):
+        i64 = ir.IntType(64)
+        function = builder.inttoptr(args[0], ir.FunctionType(i64, [i64, i64, i64]).as_pointer())
+        return builder.call(function, list(args[1:]))
+
+    return sig, codegen
 
 
 @njit(cache=True)
-def backward_needs(v, world, moves, state):
-    """Request the unknown ``free_any`` entries the backward expansion of cell v reads;
-    returns whether it asked for any."""
+def entry(world, layer, cell):
+    """Layer entry ``(layer, padded flat cell)``, found out through the checker (and
+    recorded) when UNKNOWN: FREE, BLOCKED or CHECKER_FAILED."""
+    v = world.layers[layer, cell]
+    if v != UNKNOWN:
+        return np.int64(v)
+    wp = world.wp
+    answer = _call_checker(world.checker, layer, cell % wp - PAD, cell // wp - PAD)
+    if answer == FREE or answer == BLOCKED:
+        world.layers[layer, cell] = answer
+        return answer
+    return np.int64(CHECKER_FAILED)
+
+
+@njit(cache=True)
+def free_any_known(world, u):
+    """``free_any[u]`` (free in some layer), decided when unknown: FREE as soon as one layer
+    is known free, else asking layer by layer (the first free one decides: as few entries as
+    possible); BLOCKED when all are; CHECKER_FAILED."""
+    known = world.free_any[u]
+    if known != UNKNOWN:
+        return np.int64(known)
+    layers = world.layers
+    for layer in range(layers.shape[0]):
+        if layers[layer, u] == FREE:
+            world.free_any[u] = FREE
+            return np.int64(FREE)
+    for layer in range(layers.shape[0]):
+        v = entry(world, layer, u)
+        if v == FREE:
+            world.free_any[u] = FREE
+            return v
+        if v == CHECKER_FAILED:
+            return v
+    world.free_any[u] = BLOCKED
+    return np.int64(BLOCKED)
+
+
+@njit(cache=True)
+def backward_settle(v, world, moves, state):
+    """Decide the ``free_any`` entries the backward expansion of cell v reads (each
+    predecessor not closed, and its swept cells while they are free); False when the checker
+    failed."""
     offs, sweep, sweep_n = moves.offs, moves.sweep, moves.sweep_n
-    counters = state.counters
-    asked = False
     for m in range(offs.shape[0]):
         u = v - offs[m]
         if state.bstate[u] == CLOSED:
             continue
-        known = free_any_entry(world, u)
-        if known == UNKNOWN:
-            ask(world, counters, -1, u)
-            asked = True
+        known = free_any_known(world, u)
+        if known == CHECKER_FAILED:
+            return False
         if known == BLOCKED:
             continue
         for q in range(sweep_n[m]):
-            if free_any_entry(world, u + sweep[m, q]) == UNKNOWN:
-                ask(world, counters, -1, u + sweep[m, q])
-                asked = True
-    return asked
+            known = free_any_known(world, u + sweep[m, q])
+            if known == CHECKER_FAILED:
+                return False
+            if known == BLOCKED:
+                break
+    return True
 
 
 @njit(cache=True)
@@ -63,34 +120,25 @@ def verify(t, world, moves, state):
     """A lazy search checks a state when it is popped, not when it is pushed (Lazy A*: only
     the states it expands cost validity). State t = (cell u, heading j), entered from cell
     c = u - move j, needs its target entry, the move's swept cells and, in per-heading
-    layers, the rotation in place at c from its parent's heading to j. Returns VALID,
-    NEED (the unknown entries requested), BAD_STATE (the target or swept cells are blocked:
-    no parent can enter t) or BAD_TURN (the parent's rotation is blocked; another parent
-    may do)."""
-    layers, per_heading = world.layers, world.per_heading
+    layers, the rotation in place at c from its parent's heading to j, asked for in that
+    order up to the first blocked one. Returns VALID, BAD_STATE (the target or swept cells
+    are blocked: no parent can enter t), BAD_TURN (the parent's rotation is blocked; another
+    parent may do) or ABORTED (the checker failed)."""
+    per_heading = world.per_heading
     offs, sweep, sweep_n, shift = moves.offs, moves.sweep, moves.sweep_n, moves.shift
-    counters = state.counters
     m_count = offs.shape[0]
     j = t & (m_count - 1)
     u = t >> shift
     c = u - offs[j]
     layer = j if per_heading else 0
     code = np.int64(state.st[t]) >> 2
-    need = False
-    bad_state = layers[layer, u] == BLOCKED
-    if layers[layer, u] == UNKNOWN:
-        ask(world, counters, layer, u)
-        need = True
+    v = entry(world, layer, u)
+    if v != FREE:
+        return BAD_STATE if v == BLOCKED else ABORTED
     for q in range(sweep_n[j]):
-        v = layers[layer, c + sweep[j, q]]
-        if v == UNKNOWN:
-            ask(world, counters, layer, c + sweep[j, q])
-            need = True
-        elif v == BLOCKED:
-            bad_state = True
-    if bad_state:
-        return BAD_STATE
-    bad_turn = False
+        v = entry(world, layer, c + sweep[j, q])
+        if v != FREE:
+            return BAD_STATE if v == BLOCKED else ABORTED
     if per_heading and code != IS_START:
         if code == FROM_START:  # a start without heading: its cell with heading j
             steps, step, h_i = 1, 1, (j - 1) % m_count
@@ -100,90 +148,12 @@ def verify(t, world, moves, state):
         for _ in range(steps):
             unit = h_i if step == 1 else (h_i - 1) % m_count
             h_i = (h_i + step) % m_count
-            v = layers[h_i, c]
-            if v == UNKNOWN:
-                ask(world, counters, h_i, c)
-                need = True
-            elif v == BLOCKED or (code != FROM_START
-                                  and world.rot_blocked[(c << shift) + unit] != 0):
-                bad_turn = True
-    if bad_turn:
-        return BAD_TURN
-    return NEED if need else VALID
-
-
-@njit(cache=True, inline="always")
-def _ask_move(world, counters, layer, c, j, moves):
-    """Ask for the unknown entries of move j from cell c (target and swept cells, in
-    ``layer``); returns the target cell, or -1 when the move is known to be blocked."""
-    layers, sweep = world.layers, moves.sweep
-    u = c + moves.offs[j]
-    v = layers[layer, u]
-    if v == BLOCKED:
-        return -1
-    if v == UNKNOWN:
-        ask(world, counters, layer, u)
-    for q in range(moves.sweep_n[j]):
-        w = layers[layer, c + sweep[j, q]]
-        if w == BLOCKED:
-            return -1
-        if w == UNKNOWN:
-            ask(world, counters, layer, c + sweep[j, q])
-    return u
-
-
-@njit(cache=True)
-def _ask_successors(t, world, moves, state):
-    """Ask for what the likely next states after state t need: the states straight ahead
-    (same heading, up to the first one known blocked) and, per heading, the two that turn
-    by one heading (the rotation's entry and the move). Asking changes nothing of the
-    search."""
-    counters, per_heading = state.counters, world.per_heading
-    m_count = moves.offs.shape[0]
-    j = t & (m_count - 1)
-    u = t >> moves.shift
-    layer = j if per_heading else 0
-    c = u
-    for _ in range(_STRAIGHT):
-        c = _ask_move(world, counters, layer, c, j, moves)
-        if c < 0:
-            break
-    for side in (1, m_count - 1):
-        j2 = (j + side) & (m_count - 1)
-        if per_heading:
-            v = world.layers[j2, u]
-            if v == BLOCKED:
-                continue
-            if v == UNKNOWN:
-                ask(world, counters, j2, u)
-        _ask_move(world, counters, j2 if per_heading else 0, u, j2, moves)
-
-
-@njit(cache=True)
-def ask_ahead(s, world, moves, state, heap, hn, stack, sn):
-    """After state s needed entries: also ask for what s's likely successors and the next
-    pops will need (the top of the fast stack and their successors, the top rows of the
-    heap): one round trip to the validity checker serves several expansions. Each state is
-    looked at once (``state.ahead``: its entries are known after this round trip). Asking
-    changes nothing of the search."""
-    st, g, ahead = state.st, state.g, state.ahead
-    if ahead[s] & AHEAD_SUCCESSORS == 0:
-        ahead[s] |= AHEAD_VERIFIED | AHEAD_SUCCESSORS
-        _ask_successors(s, world, moves, state)
-    n_states = st.shape[0]
-    for i in range(min(sn, _AHEAD)):
-        t = stack[sn - 1 - i]
-        if (t < n_states and ahead[t] & AHEAD_SUCCESSORS == 0 and st[t] & 3 != CLOSED
-                and np.int64(st[t]) >> 2 != IS_START):
-            ahead[t] |= AHEAD_VERIFIED | AHEAD_SUCCESSORS
-            verify(t, world, moves, state)
-            _ask_successors(t, world, moves, state)
-    for r in range(min(hn, _AHEAD)):
-        t = np.int64(heap[r, 2])
-        if (t < n_states and ahead[t] == 0 and st[t] & 3 != CLOSED
-                and abs(heap[r, 1]) == g[t] and np.int64(st[t]) >> 2 != IS_START):
-            ahead[t] |= AHEAD_VERIFIED
-            verify(t, world, moves, state)
+            if code != FROM_START and world.rot_blocked[(c << shift) + unit] != 0:
+                return BAD_TURN
+            v = entry(world, h_i, c)
+            if v != FREE:
+                return BAD_TURN if v == BLOCKED else ABORTED
+    return VALID
 
 
 @njit(cache=True)

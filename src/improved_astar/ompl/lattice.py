@@ -145,7 +145,7 @@ class LatticeValidity:
 
     ``layers`` is what :class:`~improved_astar.search.lattice.LatticeSearch` starts from:
     every state known (a checker with ``lattice_layers``) or all :data:`UNKNOWN`, with
-    :meth:`states` to find them out. ``state_checks`` and ``motion_checks`` count the calls
+    :meth:`state_valid` to find them out. ``state_checks`` and ``motion_checks`` count the calls
     made to ``si.isValid`` and to ``si.checkMotion``.
     """
 
@@ -175,28 +175,20 @@ class LatticeValidity:
             self.lazy = True
 
     # -- states --
-    def states(self, layers: np.ndarray, cells: np.ndarray) -> list[bool]:
-        """``K`` booleans: is the state of heading ``layers[i]`` at cell ``cells[i]`` valid.
-        (Cell centres lie inside the bounds by construction: only ``si.isValid`` is asked.)"""
-        lat, state, is_valid = self.lattice, self._state, self.si.isValid
-        res, (ox, oy) = lat.resolution, lat.origin
-        xs = (ox + (cells[:, 0] + 0.5) * res).tolist()
-        ys = (oy + (cells[:, 1] + 0.5) * res).tolist()
-        self.state_checks += len(xs)
-        if not lat.se2:
-            out = []
-            for x, y in zip(xs, ys):
-                state[0], state[1] = x, y
-                out.append(is_valid(state))
-            return out
-        # (set_state's work, inlined: this is the loop every lazy answer runs)
-        set_xy, set_yaw, yaws = state.setXY, state.setYaw, lat.yaws
-        out = []
-        for layer, x, y in zip(layers.tolist(), xs, ys):
-            set_xy(x, y)
-            set_yaw(yaws[layer])
-            out.append(is_valid(state))
-        return out
+    def state_valid(self, layer: int, x: int, y: int) -> bool:
+        """Whether the state of heading ``layer`` at cell ``(x, y)`` is valid (the search's
+        ``validity``; cell centres lie inside the bounds by construction: only
+        ``si.isValid`` is asked)."""
+        self.state_checks += 1
+        lat, state = self.lattice, self._state
+        cx = lat.origin[0] + (x + 0.5) * lat.resolution
+        cy = lat.origin[1] + (y + 0.5) * lat.resolution
+        if lat.se2:
+            state.setXY(cx, cy)
+            state.setYaw(lat.yaws[layer])
+        else:
+            state[0], state[1] = cx, cy
+        return self.si.isValid(state)
 
     # -- motions --
     def motion_valid(self, a, b) -> bool:

@@ -183,7 +183,7 @@ class _Level:
         if self.search is None:
             self.search = LatticeSearch(self.validity.layers, np.array(goal_cells, np.int64),
                                         headings=p.headings, k=p.k, diagonal=p.diagonal,
-                                        validity=self.validity.states,
+                                        validity=self.validity.state_valid,
                                         exact_distances=not self.validity.lazy,
                                         epsilon=p.round_epsilon)
         else:

@@ -21,6 +21,7 @@ status and parent heading, in memory only where the search goes (:func:`_touched
 
 from __future__ import annotations
 
+import ctypes
 import functools
 import math
 import mmap
@@ -55,6 +56,22 @@ class LatticeResult:
     cost: float
     length: float
     expansions: int
+
+
+def _entry_callback(validity, errors: list):
+    """The kernel's validity callback around ``validity(layer, x, y)``: FREE or BLOCKED, or,
+    when it raises, CHECKER_FAILED with the exception kept in ``errors`` (an exception cannot
+    cross the compiled code; :meth:`LatticeSearch.run` re-raises it)."""
+    free, blocked, failed = int(K.FREE), int(K.BLOCKED), int(K.CHECKER_FAILED)
+
+    def answer(layer: int, x: int, y: int) -> int:
+        try:
+            return free if validity(layer, x, y) else blocked
+        except BaseException as exc:  # (KeyboardInterrupt too: re-raised by run())
+            errors.append(exc)
+            return failed
+
+    return answer
 
 
 def polyline_length(points: np.ndarray) -> float:
@@ -140,7 +157,8 @@ _STATUS = {K.RUNNING: "running", K.FOUND: "found", K.FAILED: "failed"}
 
 #: A layer entry not known yet (see ``LatticeSearch``'s ``validity``).
 UNKNOWN = int(K.UNKNOWN)
-_REQUESTS = 256  # entries a lazy run may ask for at once
+# what the kernel calls for an unknown entry: int64 (int64 layer, int64 x, int64 y)
+_CALLBACK = ctypes.CFUNCTYPE(ctypes.c_int64, ctypes.c_int64, ctypes.c_int64, ctypes.c_int64)
 
 
 class LatticeSearch:
@@ -163,10 +181,11 @@ class LatticeSearch:
         The diagonal rule (:class:`~improved_astar.search.options.Diagonal`); knight moves
         always need the two cells they cross.
     validity
-        ``validity(layers (K,), cells (K, 2)) -> (K,) bool``: whether layer entries are free,
-        asked only for the entries the search reads and does not know, each at most once.
-        Needed when ``free_layers`` holds :data:`UNKNOWN`. With it the search is the same
-        as with every entry known in advance (same optimal cost).
+        ``validity(layer, x, y) -> bool``: whether the entry of cell ``(x, y)`` in ``layer``
+        is free, asked only for the entries the search reads and does not know, each at most
+        once, when it reads them (the compiled search calls it directly; what it raises,
+        :meth:`run` raises). Needed when ``free_layers`` holds :data:`UNKNOWN`. With it the
+        search is the same as with every entry known in advance (same optimal cost).
     exact_distances
         The heuristic's distance part: the exact obstacle-aware 2-D distance to the goal (a
         backward search; with ``validity`` it asks for every cell that search expands, and in
@@ -226,6 +245,9 @@ class LatticeSearch:
         if self._lazy and validity is None:
             raise ParameterError("free_layers with unknown entries need validity=")
         self._validity = validity
+        self._errors: list[BaseException] = []  # what the validity callback raised
+        self._callback = _CALLBACK(_entry_callback(validity, self._errors)) if self._lazy \
+            else None  # kept alive as long as the search: the kernel holds its address
         padded = np.pad(coded, ((0, 0), (PAD, PAD), (PAD, PAD)))  # the border: blocked (0)
         self._wp = wp = padded.shape[2]
         self._layers = np.ascontiguousarray(padded.reshape(len(padded), -1))
@@ -267,7 +289,6 @@ class LatticeSearch:
         # (the arrays per state and the backward costs: memory only where the search goes)
         self._entry_blocked = _touched_zeros(n_states, np.uint8)
         self._rot_blocked = _touched_zeros(n_states, np.uint8)
-        self._requests = np.zeros((_REQUESTS, 2), np.int64)
         self._bstate = np.zeros(n_cells, np.uint8)
         self._bg = _touched_zeros(n_cells, np.float64)
         self._bheap = kheap.new_heap()
@@ -287,66 +308,30 @@ class LatticeSearch:
                               g=_touched_zeros(self._n_states, np.float64),
                               vdone=np.zeros(n_cells, np.uint8), bstate=self._bstate,
                               bg=self._bg, counters=counters, f_last=np.array([-np.inf]),
-                              best_dist=np.array([np.inf]),
-                              ahead=(_touched_zeros(self._n_states, np.uint8) if self._lazy
-                                     else np.zeros(0, np.uint8)))
+                              best_dist=np.array([np.inf]))
         self._heap = kheap.new_heap()
         self._stack = np.empty(256, np.int64)  # the lattice's fast stack, kept between runs
         self._status = "running"
         self._virtual: set[int] = set()  # ids of the starts without heading
 
-    # -- validity --
-    def _learn(self, layers: np.ndarray, cells: np.ndarray) -> None:
-        """Find out layer entries ``(layers, padded flat cells)`` through ``validity``."""
-        wp = self._wp
-        xy = np.empty((len(cells), 2), np.int64)
-        np.subtract(cells % wp, PAD, out=xy[:, 0])
-        np.subtract(cells // wp, PAD, out=xy[:, 1])
-        free = np.asarray(self._validity(layers, xy), bool)
-        if free.shape != (len(cells),):
-            raise ParameterError(f"validity must return {len(cells)} booleans, got shape "
-                                 f"{free.shape}")
-        # FREE is 1 and BLOCKED 0: the answers are the codes
-        self._layers[layers, cells] = free
+    # -- validity (from Python: the starts and goals; the kernel asks for the rest) --
+    def _known_layer(self, layer: int, c: int) -> int:
+        """Layer entry ``(layer, padded flat cell)``, found out through ``validity``."""
+        if self._layers[layer, c] == K.UNKNOWN:
+            free = self._validity(layer, c % self._wp - PAD, c // self._wp - PAD)
+            self._layers[layer, c] = K.FREE if free else K.BLOCKED
+        return int(self._layers[layer, c])
 
     def _settle_free_any(self, cells) -> None:
-        """Decide ``free_any`` at padded flat ``cells``, asking layer by layer (the first free
-        one decides: as few entries as possible), the cells still open in one batch per
-        layer."""
+        """Decide ``free_any`` at padded flat ``cells``: FREE as soon as one layer is known
+        free, else asking layer by layer (the first free one decides), as the kernel does."""
         layers, free_any = self._layers, self._free_any
-        open_cells = np.asarray(cells, np.int64)
-        for layer in range(len(layers)):
-            if len(open_cells) == 0:
-                return
-            unknown = open_cells[layers[layer, open_cells] == K.UNKNOWN]
-            if len(unknown):
-                self._learn(np.full(len(unknown), layer, np.int64), unknown)
-            free = layers[layer, open_cells] == K.FREE
-            free_any[open_cells[free]] = K.FREE
-            open_cells = open_cells[~free]
-        free_any[open_cells] = K.BLOCKED
-
-    def _answer(self) -> None:
-        """Answer the requests of the last NEED (the kernel asks only for unknown entries,
-        but may ask for one twice)."""
-        n = int(self._state.counters[K.N_REQUESTS])
-        entries, pending = {}, {}
-        for layer, c in self._requests[:n].tolist():
-            if layer >= 0:
-                entries[(layer, c)] = None
-            else:
-                pending[c] = None
-        if entries:
-            pairs = np.array(list(entries), np.int64)
-            self._learn(pairs[:, 0], pairs[:, 1])
-        if pending:
-            cells = np.array(list(pending), np.int64)
-            self._settle_free_any(cells[self._free_any[cells] == K.UNKNOWN])
-
-    def _known_layer(self, layer: int, c: int) -> int:
-        if self._layers[layer, c] == K.UNKNOWN:
-            self._learn(np.array([layer]), np.array([c]))
-        return int(self._layers[layer, c])
+        for c in cells:
+            if free_any[c] != K.UNKNOWN:
+                continue
+            free = bool((layers[:, c] == K.FREE).any()) or any(
+                self._known_layer(layer, c) == K.FREE for layer in range(len(layers)))
+            free_any[c] = K.FREE if free else K.BLOCKED
 
     # -- setup --
     def add_start(self, x: int, y: int, heading: int = -1) -> None:
@@ -379,7 +364,8 @@ class LatticeSearch:
                 weight=self.epsilon, removals=False, exact_distances=self._exact_distances,
                 goal_box=self._goal_box,
                 entry_blocked=self._entry_blocked, rot_blocked=self._rot_blocked,
-                requests=self._requests)
+                checker=(ctypes.cast(self._callback, ctypes.c_void_p).value
+                         if self._callback is not None else 0))
             if self._exact_distances:
                 self._seed_backward()
         if heading < 0:
@@ -471,18 +457,15 @@ class LatticeSearch:
         if self._status != "running":
             return self._status
         budget = -1 if max_expansions is None else max(int(max_expansions), 1)
-        while True:
-            before = self.expansions + self.backward_expansions
-            args = (budget, self._world, self._moves, self._state, self._heap, self._bheap,
-                    self._stack)
-            status, self._heap, self._bheap, self._stack = self._kernel(*args)
-            if status == K.NEED and self._kernel is K.lattice_run:
-                self._kernel = resolved(K.lattice_run)  # round trips follow: call it directly
-            if status != K.NEED:
-                break
-            self._answer()
-            if budget > 0:
-                budget = max(budget - (self.expansions + self.backward_expansions - before), 1)
+        args = (budget, self._world, self._moves, self._state, self._heap, self._bheap,
+                self._stack)
+        status, self._heap, self._bheap, self._stack = self._kernel(*args)
+        if self._kernel is K.lattice_run:
+            self._kernel = resolved(K.lattice_run)  # the next runs: call it directly
+        if status == K.ABORTED:  # validity raised; the search stays where it was
+            error = self._errors.pop()
+            self._errors.clear()
+            raise error
         self._status = _STATUS[status]
         return self._status
 
