@@ -229,6 +229,7 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
     """
     layers, free_any, wp, per_heading = world.layers, world.free_any, world.wp, world.per_heading
     goal_mask, goal_x, goal_y = world.goal_mask, world.goal_x, world.goal_y
+    goal_box = world.goal_box
     offs, lens, sweep, sweep_n = moves.offs, moves.length, moves.sweep, moves.sweep_n
     turn, dom, shift, lb = moves.turn, moves.dominance, moves.shift, moves.turn_lb
     mdx, mdy = moves.dx, moves.dy
@@ -266,7 +267,8 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
         a = m_count if virtual else s & hmask
         outcome = KNOWN
         if world.lazy and not virtual and np.int64(st[s]) >> 2 != IS_START:
-            verdict = verify(s, world, moves, state)
+            verdict = verify(s, np.int64(st[s]) >> 2, layers, rot_blocked, world.checker, wp,
+                             per_heading, offs, sweep, sweep_n, shift)
             if verdict == ABORTED:
                 outcome = ABORTED
             elif verdict == BAD_STATE:  # no parent can enter it: never again
@@ -378,7 +380,11 @@ def lattice_run(max_expansions, world, moves, state, heap, bheap, stack):
                 if not per_heading and _dominated(st, g, dom, base, j, ng):
                     continue  # the test of expansion, before the push
                 if not world.exact_distances:
-                    h = _heuristic(u, j, world, moves, state)
+                    # _heuristic written out over local arrays: through the tuples, each
+                    # successor cost numba four reference counts (a third of a lazy search)
+                    h = _distance_to_box(goal_box, u % wp, u // wp, m_count)
+                    if world.use_turn_lb:
+                        h += _turn_lb(lb, j, goal_x - u % wp, goal_y - u // wp, mdx, mdy)
                 else:
                     if bstate[u] == CLOSED:
                         h = bg[u]

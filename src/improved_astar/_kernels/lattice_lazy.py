@@ -53,16 +53,17 @@ def _call_checker(typingctx, address, layer, x, y):
 
 
 @njit(cache=True)
-def entry(world, layer, cell):
-    """Layer entry ``(layer, padded flat cell)``, found out through the checker (and
-    recorded) when UNKNOWN: FREE, BLOCKED or CHECKER_FAILED."""
-    v = world.layers[layer, cell]
+def entry(layers, checker, wp, layer, cell):
+    """Layer entry ``(layer, padded flat cell)`` of ``layers`` (``World.layers``), found out
+    through ``checker`` (``World.checker``; ``wp`` the padded row width) and recorded when
+    UNKNOWN: FREE, BLOCKED or CHECKER_FAILED. (The arrays it needs, not the named tuples:
+    numba counts a reference to every array of a tuple passed to a function.)"""
+    v = layers[layer, cell]
     if v != UNKNOWN:
         return np.int64(v)
-    wp = world.wp
-    answer = _call_checker(world.checker, layer, cell % wp - PAD, cell // wp - PAD)
+    answer = _call_checker(checker, layer, cell % wp - PAD, cell // wp - PAD)
     if answer == FREE or answer == BLOCKED:
-        world.layers[layer, cell] = answer
+        layers[layer, cell] = answer
         return answer
     return np.int64(CHECKER_FAILED)
 
@@ -81,7 +82,7 @@ def free_any_known(world, u):
             world.free_any[u] = FREE
             return np.int64(FREE)
     for layer in range(layers.shape[0]):
-        v = entry(world, layer, u)
+        v = entry(layers, world.checker, world.wp, layer, u)
         if v == FREE:
             world.free_any[u] = FREE
             return v
@@ -116,27 +117,27 @@ def backward_settle(v, world, moves, state):
 
 
 @njit(cache=True)
-def verify(t, world, moves, state):
+def verify(t, code, layers, rot_blocked, checker, wp, per_heading, offs, sweep, sweep_n,
+           shift):
     """A lazy search checks a state when it is popped, not when it is pushed (Lazy A*: only
     the states it expands cost validity). State t = (cell u, heading j), entered from cell
     c = u - move j, needs its target entry, the move's swept cells and, in per-heading
     layers, the rotation in place at c from its parent's heading to j, asked for in that
     order up to the first blocked one. Returns VALID, BAD_STATE (the target or swept cells
     are blocked: no parent can enter t), BAD_TURN (the parent's rotation is blocked; another
-    parent may do) or ABORTED (the checker failed)."""
-    per_heading = world.per_heading
-    offs, sweep, sweep_n, shift = moves.offs, moves.sweep, moves.sweep_n, moves.shift
+    parent may do) or ABORTED (the checker failed). ``code`` is t's parent code; the rest
+    are the fields of ``World`` and ``Moves`` of those names (see :func:`entry` for why not
+    the tuples)."""
     m_count = offs.shape[0]
     j = t & (m_count - 1)
     u = t >> shift
     c = u - offs[j]
     layer = j if per_heading else 0
-    code = np.int64(state.st[t]) >> 2
-    v = entry(world, layer, u)
+    v = entry(layers, checker, wp, layer, u)
     if v != FREE:
         return BAD_STATE if v == BLOCKED else ABORTED
     for q in range(sweep_n[j]):
-        v = entry(world, layer, c + sweep[j, q])
+        v = entry(layers, checker, wp, layer, c + sweep[j, q])
         if v != FREE:
             return BAD_STATE if v == BLOCKED else ABORTED
     if per_heading and code != IS_START:
@@ -148,9 +149,9 @@ def verify(t, world, moves, state):
         for _ in range(steps):
             unit = h_i if step == 1 else (h_i - 1) % m_count
             h_i = (h_i + step) % m_count
-            if code != FROM_START and world.rot_blocked[(c << shift) + unit] != 0:
+            if code != FROM_START and rot_blocked[(c << shift) + unit] != 0:
                 return BAD_TURN
-            v = entry(world, h_i, c)
+            v = entry(layers, checker, wp, h_i, c)
             if v != FREE:
                 return BAD_TURN if v == BLOCKED else ABORTED
     return VALID

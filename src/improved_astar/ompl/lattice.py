@@ -145,14 +145,14 @@ class LatticeValidity:
 
     ``layers`` is what :class:`~improved_astar.search.lattice.LatticeSearch` starts from:
     every state known (a checker with ``lattice_layers``) or all :data:`UNKNOWN`, with
-    :meth:`state_valid` to find them out. ``state_checks`` and ``motion_checks`` count the calls
+    ``state_valid`` to find them out. ``state_checks`` and ``motion_checks`` count the calls
     made to ``si.isValid`` and to ``si.checkMotion``.
     """
 
     def __init__(self, si: ob.SpaceInformation, lattice: Lattice):
         self.si = si
         self.lattice = lattice
-        self.state_checks = 0
+        self._checks = [0]  # calls to si.isValid (a list: the closure of state_valid counts)
         self.motion_checks = 0
         self._motions: dict[tuple, bool] = {}
         self._state = si.allocState()
@@ -173,22 +173,35 @@ class LatticeValidity:
             self.layers = np.full((lattice.layers, lattice.height, lattice.width), UNKNOWN,
                                   np.uint8)
             self.lazy = True
+        self.state_valid = self._state_valid()
+
+    @property
+    def state_checks(self) -> int:
+        """Calls made to ``si.isValid`` (the search's and the dense motion checks')."""
+        return self._checks[0]
 
     # -- states --
-    def state_valid(self, layer: int, x: int, y: int) -> bool:
-        """Whether the state of heading ``layer`` at cell ``(x, y)`` is valid (the search's
-        ``validity``; cell centres lie inside the bounds by construction: only
-        ``si.isValid`` is asked)."""
-        self.state_checks += 1
-        lat, state = self.lattice, self._state
-        cx = lat.origin[0] + (x + 0.5) * lat.resolution
-        cy = lat.origin[1] + (y + 0.5) * lat.resolution
+    def _state_valid(self):
+        """``state_valid(layer, x, y) -> bool``: whether the state of heading ``layer`` at cell
+        ``(x, y)`` is valid (the search's ``validity``; cell centres lie inside the bounds by
+        construction: only ``si.isValid`` is asked). A closure over what it reads: the search
+        calls it for every state it checks, and attribute lookups were a tenth of a call."""
+        lat, state, is_valid, checks = self.lattice, self._state, self.si.isValid, self._checks
+        (ox, oy), res, yaws = lat.origin, lat.resolution, lat.yaws
         if lat.se2:
-            state.setXY(cx, cy)
-            state.setYaw(lat.yaws[layer])
+            set_xy, set_yaw = state.setXY, state.setYaw
+
+            def state_valid(layer: int, x: int, y: int) -> bool:
+                checks[0] += 1
+                set_xy(ox + (x + 0.5) * res, oy + (y + 0.5) * res)
+                set_yaw(yaws[layer])
+                return is_valid(state)
         else:
-            state[0], state[1] = cx, cy
-        return self.si.isValid(state)
+            def state_valid(layer: int, x: int, y: int) -> bool:
+                checks[0] += 1
+                state[0], state[1] = ox + (x + 0.5) * res, oy + (y + 0.5) * res
+                return is_valid(state)
+        return state_valid
 
     # -- motions --
     def motion_valid(self, a, b) -> bool:
@@ -206,11 +219,12 @@ class LatticeValidity:
         self.motion_checks += 1
         ok = bool(self.si.isValid(sb) and self.si.checkMotion(sa, sb))
         if ok:
-            steps = int(math.ceil(self._space.distance(sa, sb) / self._dense_step))
+            space, is_valid = self._space, self.si.isValid
+            steps = int(math.ceil(space.distance(sa, sb) / self._dense_step))
             for i in range(1, steps):
-                self._space.interpolate(sa, sb, i / steps, between)
-                self.state_checks += 1
-                if not self.si.isValid(between):
+                space.interpolate(sa, sb, i / steps, between)
+                self._checks[0] += 1
+                if not is_valid(between):
                     ok = False
                     break
             set_state(sa, *a, se2=se2)  # (interpolate left sa as it was; keep it exact)
