@@ -111,7 +111,8 @@ def test_clear_forgets_the_world_it_saw():
     world.ss.setPlanner(planner)
     assert world.ss.solve(5.0) == S.EXACT_SOLUTION
     straight = path_to_array(world.ss.getSolutionPath())
-    assert np.allclose(straight[:, 1], 5.0)
+    half_cell = planner.stats.levels[-1] / 2  # y = 5 may lie on a cell border
+    assert np.all(np.abs(straight[:, 1] - 5.0) <= half_cell + 1e-9)
     world.boxes.append((4.9, 1.0, 5.1, 9.5))  # a new wall across the way
     world.ss.clear()
     assert world.ss.solve(5.0) == S.EXACT_SOLUTION
@@ -122,7 +123,8 @@ def test_clear_forgets_the_world_it_saw():
     world.boxes.clear()  # and gone again: nothing to avoid
     world.ss.clear()
     assert world.ss.solve(5.0) == S.EXACT_SOLUTION
-    assert np.allclose(path_to_array(world.ss.getSolutionPath())[:, 1], 5.0)
+    assert np.all(np.abs(path_to_array(world.ss.getSolutionPath())[:, 1] - 5.0)
+                  <= half_cell + 1e-9)
 
 
 def _polls(n):

@@ -48,18 +48,17 @@ def default_resolution(si: ob.SpaceInformation) -> float:
     """The lattice's first resolution when the user sets none (metres).
 
     The cells of the checker's own grid when it has one (``GridValidityChecker``, or an
-    ``FCLValidityChecker`` whose world came from a grid); else OMPL's longest valid segment
-    length, the step at which OMPL itself checks motions (by default 1 % of the space's
-    extent, about 100 cells across). The planner refines (halves) it while the lattice has no
-    path.
+    ``FCLValidityChecker`` whose world came from a grid); else the space's longest valid
+    segment length as OMPL reports it (``space.getLongestValidSegmentLength()``: the state
+    validity checking resolution, 1 % by default, times the space's maximum extent; for SE2
+    that extent is the bounds' diagonal plus the yaw's weighted half turn, so 0.157 m in a
+    10 x 10 m room, about 90 cells across, where the position alone would give 0.141 m). The
+    planner refines (halves) it while the lattice has no path.
     """
     grid = _checker_grid(si)
     if grid is not None:
         return float(grid.resolution)
-    space = si.getStateSpace()
-    if space_kind(space) == "se2":
-        space = space.getSubspace(0)
-    step = float(space.getLongestValidSegmentLength())
+    step = float(si.getStateSpace().getLongestValidSegmentLength())
     if not (math.isfinite(step) and step > 0):
         (x0, y0), (x1, y1) = space_bounds(si)
         step = max(x1 - x0, y1 - y0) / 100.0
