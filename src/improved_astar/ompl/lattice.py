@@ -207,7 +207,7 @@ class LatticeValidity:
         """Whether the motion from pose ``a`` to pose ``b`` (``(x, y, yaw)``, the space's own
         interpolation) is valid: ``si.checkMotion`` and a dense check at
         :data:`DENSE_FRACTION` of its resolution. Each motion is checked once."""
-        key = (tuple(np.round(a, 9)), tuple(np.round(b, 9)))
+        key = (tuple(round(float(v), 9) for v in a), tuple(round(float(v), 9) for v in b))
         known = self._motions.get(key)
         if known is not None:
             return known
@@ -218,14 +218,14 @@ class LatticeValidity:
         self.motion_checks += 1
         ok = bool(self.si.isValid(sb) and self.si.checkMotion(sa, sb))
         if ok:
-            space, is_valid = self._space, self.si.isValid
-            steps = int(math.ceil(space.distance(sa, sb) / self._dense_step))
+            interpolate, is_valid = self._space.interpolate, self.si.isValid
+            steps = int(math.ceil(self._space.distance(sa, sb) / self._dense_step))
             for i in range(1, steps):
-                space.interpolate(sa, sb, i / steps, between)
-                self._checks[0] += 1
+                interpolate(sa, sb, i / steps, between)
                 if not is_valid(between):
                     ok = False
                     break
+            self._checks[0] += i if steps > 1 else 0  # the samples checked
             set_state(sa, *a, se2=se2)  # (interpolate left sa as it was; keep it exact)
         self._motions[key] = ok
         return ok

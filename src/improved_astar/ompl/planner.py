@@ -214,10 +214,10 @@ class _Level:
     def poses(self, res: LatticeResult, with_goal: bool = True):
         """The poses ``(x, y, yaw)`` of a lattice path, one per elementary motion, and for
         each the lattice element whose motion leads into it (for repairs)."""
-        lat, cells = self.lattice, res.cells
-        first = (int(cells[0][0]), int(cells[0][1]))
+        lat, cells, headings = self.lattice, res.cells.tolist(), res.headings.tolist()
+        first = (cells[0][0], cells[0][1])
         index = next(i for i, s in enumerate(self.starts) if s is not None and s.cell == first
-                     and (s.heading == res.headings[0] or res.headings[0] < 0))
+                     and (s.heading == headings[0] or headings[0] < 0))
         start = self.starts[index]
         poses, tags = [start.pose], [("start", index)]
         x, y = lat.centre(*cells[0])
@@ -227,8 +227,8 @@ class _Level:
             tags.append(("start", index))
         heading = start.heading if start.heading >= 0 else None
         for i in range(1, len(cells)):
-            h = int(res.headings[i])
-            cx, cy = int(cells[i - 1][0]), int(cells[i - 1][1])
+            h = headings[i]
+            cx, cy = cells[i - 1]
             if lat.se2 and h != heading:
                 for pose, unit in _rotation(lat, x, y, yaw, h, heading):
                     poses.append(pose)
@@ -237,9 +237,9 @@ class _Level:
             heading = h
             x, y = lat.centre(*cells[i])
             poses.append((x, y, yaw if lat.se2 else 0.0))
-            tags.append(("move", int(cells[i][0]), int(cells[i][1]), h))
+            tags.append(("move", cells[i][0], cells[i][1], h))
         if with_goal:
-            end = (int(cells[-1][0]), int(cells[-1][1]))
+            end = (cells[-1][0], cells[-1][1])
             g_idx = next(i for i, g in enumerate(self.goals) if g is not None and g.cell == end)
             g = self.goals[g_idx]
             target = g.yaw
