@@ -10,7 +10,7 @@ import pytest
 from improved_astar.errors import ParameterError, PlanningError
 from improved_astar.maps.grid import GridMap
 from improved_astar.search.lattice import UNKNOWN, LatticeSearch
-from improved_astar.search.moves import lattice_moves
+from improved_astar.search.moves import lattice_moves, swept_cells
 from tests.reference import lattice_dijkstra, lattice_dijkstra_multi
 
 
@@ -377,3 +377,35 @@ def test_removed_motions_and_restart_equal_a_dijkstra_without_them(headings):
             assert search.result().cost == pytest.approx(ref, abs=1e-9)
             checked += 1
     assert checked > 60
+
+
+@pytest.mark.parametrize("headings", [8, 16])
+def test_lazy_validity_asks_only_what_the_expanded_states_read(headings):
+    """Nothing is asked ahead of need: on a free map (no state rejected), the entries asked
+    are exactly those the closed states' moves read - each one's own entry, its move's swept
+    cells and the rotation in place at its parent's cell - plus the start cell's."""
+    moves = lattice_moves(headings)
+    sweep, sweep_n = swept_cells(moves, corner_cutting=False)
+    free = np.ones((headings, 15, 20), bool)
+    oracle = _Asked(free)
+    search = LatticeSearch(np.full(free.shape, UNKNOWN, np.uint8), [(17, 11)],
+                           headings=headings, k=2.0, validity=oracle, exact_distances=False)
+    search.add_start(2, 3)
+    assert search.run() == "found"
+    states, parents = search.explored()
+    expected = {(0, 2, 3)}  # the start without heading: free in its first layer
+    for (x, y, j), p in zip(states.tolist(), parents.tolist()):
+        if p < 0:
+            continue
+        cx, cy, a = states[p].tolist()
+        expected.add((j, x, y))
+        expected.update((j, cx + sx, cy + sy) for sx, sy in sweep[j][:sweep_n[j]].tolist())
+        steps = (j - a) % headings if a >= 0 else 1  # the turn from the parent's heading
+        step = 1 if a < 0 or 2 * steps <= headings else -1
+        steps = steps if step == 1 else headings - steps
+        h = a if a >= 0 else (j - 1) % headings
+        for _ in range(steps):
+            h = (h + step) % headings
+            expected.add((h, cx, cy))
+    assert len(oracle.asked) == len(set(oracle.asked))
+    assert set(oracle.asked) == expected

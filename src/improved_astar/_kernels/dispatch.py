@@ -1,9 +1,10 @@
 """Calling one compiled kernel many times with arguments of the same types.
 
 numba's dispatcher fingerprints every argument of every call to pick the compiled overload;
-with the lattice kernel's three named tuples of arrays that is about 6 µs a call, and a lazy
-lattice search calls its kernel once per round trip to the validity checker (hundreds per
-solve). :func:`resolved` returns the compiled entry point, which skips that step. Only for
+with the lattice kernel's three named tuples of arrays that is about 6 µs a call, and a
+lattice search run in chunks (the OMPL planner polls its termination condition between them)
+calls its kernel once per chunk. :func:`resolved` returns the compiled entry point, which
+skips that step. Only for
 callers whose arguments keep their types (the same dtypes, dimensions and layouts): the entry
 point does not check them.
 """
