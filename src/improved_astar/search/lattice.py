@@ -248,7 +248,9 @@ class LatticeSearch:
         self._errors: list[BaseException] = []  # what the validity callback raised
         self._callback = _CALLBACK(_entry_callback(validity, self._errors)) if self._lazy \
             else None  # kept alive as long as the search: the kernel holds its address
-        padded = np.pad(coded, ((0, 0), (PAD, PAD), (PAD, PAD)))  # the border: blocked (0)
+        # the border: blocked (0); (np.pad took 0.09 ms of a 12 ms solve)
+        padded = np.zeros((len(coded), self.height + 2 * PAD, self.width + 2 * PAD), np.uint8)
+        padded[:, PAD:-PAD, PAD:-PAD] = coded
         self._wp = wp = padded.shape[2]
         self._layers = np.ascontiguousarray(padded.reshape(len(padded), -1))
         # free in some layer: FREE; blocked in all: BLOCKED; else UNKNOWN (one byte a cell,
