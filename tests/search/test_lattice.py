@@ -10,7 +10,7 @@ import pytest
 from improved_astar.errors import ParameterError, PlanningError
 from improved_astar.maps.grid import GridMap
 from improved_astar.search.lattice import UNKNOWN, LatticeSearch
-from improved_astar.search.moves import lattice_moves
+from improved_astar.search.moves import lattice_moves, swept_cells
 from tests.reference import lattice_dijkstra, lattice_dijkstra_multi
 
 
@@ -213,9 +213,9 @@ class _Asked:
         self.layers = layers
         self.asked: list[tuple[int, int, int]] = []
 
-    def __call__(self, layer_ids, cells):
-        self.asked += [(int(lay), int(x), int(y)) for lay, (x, y) in zip(layer_ids, cells)]
-        return self.layers[layer_ids, cells[:, 1], cells[:, 0]]
+    def __call__(self, layer, x, y):
+        self.asked.append((layer, x, y))
+        return bool(self.layers[layer, y, x])
 
 
 def _lazy_case(rng, headings, per_heading):
@@ -311,7 +311,55 @@ def test_lazy_validity_needs_an_oracle():
     with pytest.raises(ParameterError, match="validity="):
         LatticeSearch(np.full((1, 3, 3), UNKNOWN, np.uint8), [(2, 2)])
     with pytest.raises(ParameterError, match="boolean or hold"):
-        LatticeSearch(np.full((1, 3, 3), 7, np.uint8), [(2, 2)], validity=lambda a, b: b)
+        LatticeSearch(np.full((1, 3, 3), 7, np.uint8), [(2, 2)],
+                      validity=lambda layer, x, y: True)
+
+
+class _Failing(_Asked):
+    """An oracle that raises at chosen calls (by call number), then answers again."""
+
+    def __init__(self, layers, fail_at):
+        super().__init__(layers)
+        self.fail_at, self.calls = set(fail_at), 0
+
+    def __call__(self, layer, x, y):
+        self.calls += 1
+        if self.calls in self.fail_at:
+            raise KeyError(f"checker failed at call {self.calls}")
+        return super().__call__(layer, x, y)
+
+
+@pytest.mark.parametrize("exact_distances", [True, False])
+def test_an_exception_of_the_validity_function_leaves_the_search_resumable(exact_distances):
+    """What the validity function raises inside the compiled search comes out of run()
+    unchanged; the entry it was asked for stays unknown, and the next run() goes on to the
+    same search as one never interrupted (same cost, same expansions)."""
+    rng = np.random.default_rng(5)
+    layers = rng.random((8, 24, 30)) > 0.1
+    layers[:, 1, 1] = layers[:, 22, 28] = True
+    whole = _Asked(layers)
+    uninterrupted = LatticeSearch(np.full(layers.shape, UNKNOWN, np.uint8), [(28, 22)],
+                                  k=2.0, validity=whole, exact_distances=exact_distances)
+    uninterrupted.add_start(1, 1)
+    assert uninterrupted.run() == "found"
+    failing = _Failing(layers, fail_at=[3, 40, 41, 200])
+    lazy = LatticeSearch(np.full(layers.shape, UNKNOWN, np.uint8), [(28, 22)], k=2.0,
+                         validity=failing, exact_distances=exact_distances)
+    lazy.add_start(1, 1)
+    raised = 0
+    while True:
+        try:
+            status = lazy.run()
+            break
+        except KeyError as exc:
+            assert "checker failed at call" in str(exc)
+            raised += 1
+    assert raised == 4  # (calls 1-2 are add_start's: the start's and the goal's cells)
+    a, b = uninterrupted.result(), lazy.result()
+    assert status == "found" and b.cost == pytest.approx(a.cost, abs=1e-12)
+    assert b.expansions == a.expansions
+    assert lazy.backward_expansions == uninterrupted.backward_expansions
+    assert sorted(failing.asked) == sorted(whole.asked)  # each entry asked once when answered
 
 
 @pytest.mark.parametrize("headings", [8, 16])
@@ -351,3 +399,35 @@ def test_removed_motions_and_restart_equal_a_dijkstra_without_them(headings):
             assert search.result().cost == pytest.approx(ref, abs=1e-9)
             checked += 1
     assert checked > 60
+
+
+@pytest.mark.parametrize("headings", [8, 16])
+def test_lazy_validity_asks_only_what_the_expanded_states_read(headings):
+    """Nothing is asked ahead of need: on a free map (no state rejected), the entries asked
+    are exactly those the closed states' moves read - each one's own entry, its move's swept
+    cells and the rotation in place at its parent's cell - plus the start cell's."""
+    moves = lattice_moves(headings)
+    sweep, sweep_n = swept_cells(moves, corner_cutting=False)
+    free = np.ones((headings, 15, 20), bool)
+    oracle = _Asked(free)
+    search = LatticeSearch(np.full(free.shape, UNKNOWN, np.uint8), [(17, 11)],
+                           headings=headings, k=2.0, validity=oracle, exact_distances=False)
+    search.add_start(2, 3)
+    assert search.run() == "found"
+    states, parents = search.explored()
+    expected = {(0, 2, 3)}  # the start without heading: free in its first layer
+    for (x, y, j), p in zip(states.tolist(), parents.tolist()):
+        if p < 0:
+            continue
+        cx, cy, a = states[p].tolist()
+        expected.add((j, x, y))
+        expected.update((j, cx + sx, cy + sy) for sx, sy in sweep[j][:sweep_n[j]].tolist())
+        steps = (j - a) % headings if a >= 0 else 1  # the turn from the parent's heading
+        step = 1 if a < 0 or 2 * steps <= headings else -1
+        steps = steps if step == 1 else headings - steps
+        h = a if a >= 0 else (j - 1) % headings
+        for _ in range(steps):
+            h = (h + step) % headings
+            expected.add((h, cx, cy))
+    assert len(oracle.asked) == len(set(oracle.asked))
+    assert set(oracle.asked) == expected

@@ -48,18 +48,17 @@ def default_resolution(si: ob.SpaceInformation) -> float:
     """The lattice's first resolution when the user sets none (metres).
 
     The cells of the checker's own grid when it has one (``GridValidityChecker``, or an
-    ``FCLValidityChecker`` whose world came from a grid); else OMPL's longest valid segment
-    length, the step at which OMPL itself checks motions (by default 1 % of the space's
-    extent, about 100 cells across). The planner refines (halves) it while the lattice has no
-    path.
+    ``FCLValidityChecker`` whose world came from a grid); else the space's longest valid
+    segment length as OMPL reports it (``space.getLongestValidSegmentLength()``: the state
+    validity checking resolution, 1 % by default, times the space's maximum extent; for SE2
+    that extent is the bounds' diagonal plus the yaw's weighted half turn, so 0.157 m in a
+    10 x 10 m room, about 90 cells across, where the position alone would give 0.141 m). The
+    planner refines (halves) it while the lattice has no path.
     """
     grid = _checker_grid(si)
     if grid is not None:
         return float(grid.resolution)
-    space = si.getStateSpace()
-    if space_kind(space) == "se2":
-        space = space.getSubspace(0)
-    step = float(space.getLongestValidSegmentLength())
+    step = float(si.getStateSpace().getLongestValidSegmentLength())
     if not (math.isfinite(step) and step > 0):
         (x0, y0), (x1, y1) = space_bounds(si)
         step = max(x1 - x0, y1 - y0) / 100.0
@@ -145,14 +144,14 @@ class LatticeValidity:
 
     ``layers`` is what :class:`~improved_astar.search.lattice.LatticeSearch` starts from:
     every state known (a checker with ``lattice_layers``) or all :data:`UNKNOWN`, with
-    :meth:`states` to find them out. ``state_checks`` and ``motion_checks`` count the calls
+    ``state_valid`` to find them out. ``state_checks`` and ``motion_checks`` count the calls
     made to ``si.isValid`` and to ``si.checkMotion``.
     """
 
     def __init__(self, si: ob.SpaceInformation, lattice: Lattice):
         self.si = si
         self.lattice = lattice
-        self.state_checks = 0
+        self._checks = [0]  # calls to si.isValid (a list: the closure of state_valid counts)
         self.motion_checks = 0
         self._motions: dict[tuple, bool] = {}
         self._state = si.allocState()
@@ -173,37 +172,42 @@ class LatticeValidity:
             self.layers = np.full((lattice.layers, lattice.height, lattice.width), UNKNOWN,
                                   np.uint8)
             self.lazy = True
+        self.state_valid = self._state_valid()
+
+    @property
+    def state_checks(self) -> int:
+        """Calls made to ``si.isValid`` (the search's and the dense motion checks')."""
+        return self._checks[0]
 
     # -- states --
-    def states(self, layers: np.ndarray, cells: np.ndarray) -> list[bool]:
-        """``K`` booleans: is the state of heading ``layers[i]`` at cell ``cells[i]`` valid.
-        (Cell centres lie inside the bounds by construction: only ``si.isValid`` is asked.)"""
-        lat, state, is_valid = self.lattice, self._state, self.si.isValid
-        res, (ox, oy) = lat.resolution, lat.origin
-        xs = (ox + (cells[:, 0] + 0.5) * res).tolist()
-        ys = (oy + (cells[:, 1] + 0.5) * res).tolist()
-        self.state_checks += len(xs)
-        if not lat.se2:
-            out = []
-            for x, y in zip(xs, ys):
-                state[0], state[1] = x, y
-                out.append(is_valid(state))
-            return out
-        # (set_state's work, inlined: this is the loop every lazy answer runs)
-        set_xy, set_yaw, yaws = state.setXY, state.setYaw, lat.yaws
-        out = []
-        for layer, x, y in zip(layers.tolist(), xs, ys):
-            set_xy(x, y)
-            set_yaw(yaws[layer])
-            out.append(is_valid(state))
-        return out
+    def _state_valid(self):
+        """``state_valid(layer, x, y) -> bool``: whether the state of heading ``layer`` at cell
+        ``(x, y)`` is valid (the search's ``validity``; cell centres lie inside the bounds by
+        construction: only ``si.isValid`` is asked). A closure over what it reads: the search
+        calls it for every state it checks, and attribute lookups were a tenth of a call."""
+        lat, state, is_valid, checks = self.lattice, self._state, self.si.isValid, self._checks
+        (ox, oy), res, yaws = lat.origin, lat.resolution, lat.yaws
+        if lat.se2:
+            set_xy, set_yaw = state.setXY, state.setYaw
+
+            def state_valid(layer: int, x: int, y: int) -> bool:
+                checks[0] += 1
+                set_xy(ox + (x + 0.5) * res, oy + (y + 0.5) * res)
+                set_yaw(yaws[layer])
+                return is_valid(state)
+        else:
+            def state_valid(layer: int, x: int, y: int) -> bool:
+                checks[0] += 1
+                state[0], state[1] = ox + (x + 0.5) * res, oy + (y + 0.5) * res
+                return is_valid(state)
+        return state_valid
 
     # -- motions --
     def motion_valid(self, a, b) -> bool:
         """Whether the motion from pose ``a`` to pose ``b`` (``(x, y, yaw)``, the space's own
         interpolation) is valid: ``si.checkMotion`` and a dense check at
         :data:`DENSE_FRACTION` of its resolution. Each motion is checked once."""
-        key = (tuple(np.round(a, 9)), tuple(np.round(b, 9)))
+        key = (tuple(round(float(v), 9) for v in a), tuple(round(float(v), 9) for v in b))
         known = self._motions.get(key)
         if known is not None:
             return known
@@ -214,13 +218,14 @@ class LatticeValidity:
         self.motion_checks += 1
         ok = bool(self.si.isValid(sb) and self.si.checkMotion(sa, sb))
         if ok:
+            interpolate, is_valid = self._space.interpolate, self.si.isValid
             steps = int(math.ceil(self._space.distance(sa, sb) / self._dense_step))
             for i in range(1, steps):
-                self._space.interpolate(sa, sb, i / steps, between)
-                self.state_checks += 1
-                if not self.si.isValid(between):
+                interpolate(sa, sb, i / steps, between)
+                if not is_valid(between):
                     ok = False
                     break
+            self._checks[0] += i if steps > 1 else 0  # the samples checked
             set_state(sa, *a, se2=se2)  # (interpolate left sa as it was; keep it exact)
         self._motions[key] = ok
         return ok
