@@ -153,7 +153,8 @@ def test_consecutive_solves_carry_the_work_over():
     chunked.goal((1.0, 1.0, 0.0), (9.0, 9.0, 0.0))
     planner = ImprovedAStar(chunked.si, resolution=0.05)
     chunked.ss.setPlanner(planner)
-    statuses = [chunked.ss.solve(_polls(3)) for _ in range(400)
+    # (the search polls the condition between chunks and every POLL_EVERY checks in them)
+    statuses = [chunked.ss.solve(_polls(50)) for _ in range(600)
                 if not chunked.ss.haveExactSolutionPath()]
     assert statuses[0] in (S.TIMEOUT, S.APPROXIMATE_SOLUTION)
     assert statuses[-1] == S.EXACT_SOLUTION and len(statuses) > 3
@@ -164,6 +165,33 @@ def test_consecutive_solves_carry_the_work_over():
     chunked.assert_path_is_valid(chunked.ss.getSolutionPath())
     planner.clear()
     assert planner.stats.expansions == 0
+
+
+def test_the_termination_condition_stops_a_search_of_slow_checks():
+    """The compiled search calls the user's checker itself; the condition is polled there
+    too, so a solve sees it fire within POLL_EVERY checks, not at the end of a chunk of
+    thousands (counted in checker calls: the condition holds from 100 calls after its first
+    poll; before the poll in the checks it was first seen after 2,281)."""
+    from improved_astar.ompl.lattice import POLL_EVERY
+
+    world = DiscWorld([(4.0, 1.0, 4.2, 9.0)])
+    world.goal((1.0, 5.0, 0.0), (9.0, 5.0, 0.0))
+    planner = ImprovedAStar(world.si, resolution=0.05)
+    world.ss.setPlanner(planner)
+    first_poll, seen = [], []
+
+    def after_100_calls():
+        if not first_poll:
+            first_poll.append(world.calls)
+        if world.calls >= first_poll[0] + 100 and not seen:
+            seen.append(world.calls)
+        return bool(seen)
+
+    status = world.ss.solve(ob.PlannerTerminationCondition(after_100_calls))
+    assert status in (S.TIMEOUT, S.APPROXIMATE_SOLUTION)
+    assert seen and 0 <= seen[0] - (first_poll[0] + 100) <= POLL_EVERY
+    assert world.ss.solve(600.0) == S.EXACT_SOLUTION  # resumed, and finished
+    world.assert_path_is_valid(world.ss.getSolutionPath())
 
 
 def test_unreachable_goal_gives_a_direct_approximate_path():

@@ -139,6 +139,15 @@ class Lattice:
         return Lattice.over(si, self.resolution / 2, self.headings)
 
 
+#: The search's state checks poll the termination condition this often (a condition costs
+#: about a tenth of a plain Python check; at 1 ms a check the search stops within 16 ms).
+POLL_EVERY = 16
+
+
+class SearchInterrupted(Exception):
+    """The termination condition held during a state check (``LatticeValidity.stop_when``)."""
+
+
 class LatticeValidity:
     """What ``si`` says of the states and motions of one lattice (see the module docstring).
 
@@ -152,6 +161,7 @@ class LatticeValidity:
         self.si = si
         self.lattice = lattice
         self._checks = [0]  # calls to si.isValid (a list: the closure of state_valid counts)
+        self._stop = [None, 0]  # the condition state_valid polls, checks to the next poll
         self.motion_checks = 0
         self._motions: dict[tuple, bool] = {}
         self._state = si.allocState()
@@ -179,6 +189,14 @@ class LatticeValidity:
         """Calls made to ``si.isValid`` (the search's and the dense motion checks')."""
         return self._checks[0]
 
+    def stop_when(self, condition) -> None:
+        """Make ``state_valid`` poll ``condition`` (a termination condition, or None: never)
+        every :data:`POLL_EVERY` checks, the first after POLL_EVERY (so every solve() makes
+        progress), and raise :class:`SearchInterrupted` once it holds: the compiled search,
+        which calls ``state_valid`` itself, then stops where it is (and resumes there),
+        however slow the user's checker."""
+        self._stop[:] = [condition, POLL_EVERY]
+
     # -- states --
     def _state_valid(self):
         """``state_valid(layer, x, y) -> bool``: whether the state of heading ``layer`` at cell
@@ -186,17 +204,28 @@ class LatticeValidity:
         construction: only ``si.isValid`` is asked). A closure over what it reads: the search
         calls it for every state it checks, and attribute lookups were a tenth of a call."""
         lat, state, is_valid, checks = self.lattice, self._state, self.si.isValid, self._checks
+        stop = self._stop
         (ox, oy), res, yaws = lat.origin, lat.resolution, lat.yaws
         if lat.se2:
             set_xy, set_yaw = state.setXY, state.setYaw
 
             def state_valid(layer: int, x: int, y: int) -> bool:
+                stop[1] -= 1
+                if stop[1] <= 0 and stop[0] is not None:
+                    stop[1] = POLL_EVERY
+                    if stop[0]():
+                        raise SearchInterrupted
                 checks[0] += 1
                 set_xy(ox + (x + 0.5) * res, oy + (y + 0.5) * res)
                 set_yaw(yaws[layer])
                 return is_valid(state)
         else:
             def state_valid(layer: int, x: int, y: int) -> bool:
+                stop[1] -= 1
+                if stop[1] <= 0 and stop[0] is not None:
+                    stop[1] = POLL_EVERY
+                    if stop[0]():
+                        raise SearchInterrupted
                 checks[0] += 1
                 state[0], state[1] = ox + (x + 0.5) * res, oy + (y + 0.5) * res
                 return is_valid(state)

@@ -12,7 +12,9 @@ The contract is OMPL's:
   bounds) or of the problem (its start and goal states). Otherwise consecutive ``solve()``
   calls continue the same work. Each run of ``ot.Benchmark`` starts from a cleared planner.
 * It honours the termination condition (``solve(ptc)``, or ``solve(seconds)``, from Python and
-  from C++) and logs through OMPL's logging.
+  from C++): polled between chunks of the search and, inside them, every ``POLL_EVERY`` state
+  checks (however slow the user's checker); only the check of the path it returns is not cut
+  short. It logs through OMPL's logging.
 * Resolution: a user-set ``resolution`` fixes the lattice; otherwise it starts from
   :func:`~improved_astar.ompl.lattice.default_resolution` and halves it while the lattice has
   no path (resolution completeness), up to ``MAX_CELLS`` cells.
@@ -59,7 +61,7 @@ from ..search.options import (
     penalty_scale,
     suboptimality_bound,
 )
-from .lattice import Lattice, LatticeValidity, default_resolution
+from .lattice import Lattice, LatticeValidity, SearchInterrupted, default_resolution
 from .spaces import array_to_path, set_state, space_kind
 
 __all__ = ["MAX_CELLS", "ImprovedAStar", "LatticeAStar", "SolveStats"]
@@ -209,14 +211,20 @@ class _Level:
     def run(self, ptc) -> None:
         """Search in chunks of about ``_CHUNK_SECONDS`` until it ends or ``ptc`` fires."""
         chunk = 2000
-        while self.status == "running" and not ptc():
-            t = time.perf_counter()
-            self.status = self.search.run(max_expansions=chunk)
-            dt = time.perf_counter() - t
-            if dt < _CHUNK_SECONDS / 2:
-                chunk *= 2
-            elif dt > 2 * _CHUNK_SECONDS and chunk > 250:
-                chunk //= 2
+        self.validity.stop_when(ptc)  # a chunk of slow checks stops when ptc fires
+        try:
+            while self.status == "running" and not ptc():
+                t = time.perf_counter()
+                self.status = self.search.run(max_expansions=chunk)
+                dt = time.perf_counter() - t
+                if dt < _CHUNK_SECONDS / 2:
+                    chunk *= 2
+                elif dt > 2 * _CHUNK_SECONDS and chunk > 250:
+                    chunk //= 2
+        except SearchInterrupted:
+            pass  # the search stays where it was: the next solve() resumes it
+        finally:
+            self.validity.stop_when(None)
 
     # -- paths --
     def poses(self, res: LatticeResult, with_goal: bool = True):
