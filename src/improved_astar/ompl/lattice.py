@@ -205,30 +205,23 @@ class LatticeValidity:
         calls it for every state it checks, and attribute lookups were a tenth of a call."""
         lat, state, is_valid, checks = self.lattice, self._state, self.si.isValid, self._checks
         stop = self._stop
-        (ox, oy), res, yaws = lat.origin, lat.resolution, lat.yaws
-        if lat.se2:
-            set_xy, set_yaw = state.setXY, state.setYaw
+        (ox, oy), res, yaws, se2 = lat.origin, lat.resolution, lat.yaws, lat.se2
+        set_xy, set_yaw = (state.setXY, state.setYaw) if se2 else (None, None)
 
-            def state_valid(layer: int, x: int, y: int) -> bool:
-                stop[1] -= 1
-                if stop[1] <= 0 and stop[0] is not None:
-                    stop[1] = POLL_EVERY
-                    if stop[0]():
-                        raise SearchInterrupted
-                checks[0] += 1
-                set_xy(ox + (x + 0.5) * res, oy + (y + 0.5) * res)
+        def state_valid(layer: int, x: int, y: int) -> bool:
+            stop[1] -= 1
+            if stop[1] <= 0 and stop[0] is not None:
+                stop[1] = POLL_EVERY
+                if stop[0]():
+                    raise SearchInterrupted
+            checks[0] += 1
+            px, py = ox + (x + 0.5) * res, oy + (y + 0.5) * res
+            if se2:
+                set_xy(px, py)
                 set_yaw(yaws[layer])
-                return is_valid(state)
-        else:
-            def state_valid(layer: int, x: int, y: int) -> bool:
-                stop[1] -= 1
-                if stop[1] <= 0 and stop[0] is not None:
-                    stop[1] = POLL_EVERY
-                    if stop[0]():
-                        raise SearchInterrupted
-                checks[0] += 1
-                state[0], state[1] = ox + (x + 0.5) * res, oy + (y + 0.5) * res
-                return is_valid(state)
+            else:
+                state[0], state[1] = px, py
+            return is_valid(state)
         return state_valid
 
     # -- motions --
