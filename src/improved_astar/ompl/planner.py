@@ -495,8 +495,8 @@ class ImprovedAStar(ob.Planner):
                         cost = (path.cost(objective).value() if objective is not None
                                 else path.length())
                         found_at = self.stats.total_s + time.perf_counter() - self._solve_t0
-                        best = min([float(cost)] + [c for _, c in self.stats.progress])
-                        self.stats.progress.append((found_at, best))
+                        before = self.stats.progress[-1][1] if self.stats.progress else math.inf
+                        self.stats.progress.append((found_at, min(float(cost), before)))
                     self.stats.bound = self.round_epsilon
                     if self._round + 1 == len(self._schedule):
                         self._finished = True
