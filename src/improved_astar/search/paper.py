@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._kernels.grid import PAD
+from .._kernels.heap import PAYLOAD_SHIFT
 from .._kernels.paper import astar_paper
 from ..errors import ParameterError
 from .costs import paper_turn_table
@@ -19,9 +20,10 @@ from .scratch import ScratchPool
 __all__ = ["paper_astar"]
 
 
-#: Paper mode searches grids of fewer cells (padded) than this: its heap packs a node and an
-#: insertion number (at most 8 per node) into 64 bits (astar_paper).
-MAX_PAPER_CELLS = 2**28
+#: Paper mode searches grids of fewer cells (padded) than this: its heap packs an insertion
+#: number (at most 8 per node, 8 n + 1 of them) above bit PAYLOAD_SHIFT of a signed 64-bit
+#: payload (astar_paper): 2**28 cells.
+MAX_PAPER_CELLS = 2 ** (63 - PAYLOAD_SHIFT) // 8
 
 
 def _paper_arrays(n: int) -> tuple[np.ndarray, ...]:
